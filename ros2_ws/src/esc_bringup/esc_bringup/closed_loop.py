@@ -36,8 +36,10 @@ def run_closed_loop(scenario: str, variant: str | None = 'proposed', vehicle: st
 
     def controller(sample):
         out = pipeline.step(sample)
+        if out is None:
+            return None
         outputs.append(out)
-        return out.brakes.pressure
+        return None if out.brakes.safe_state else out.brakes.pressure
     rec = run(plant, controller)
     return ClosedLoopRun(rec, outputs)
 

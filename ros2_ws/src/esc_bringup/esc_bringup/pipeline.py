@@ -8,6 +8,11 @@ Per step k: estimator(sample k, tire parameters of step k-1) -> state k;
 supervisor(state k, tire parameters of step k-1) -> M_z; coordinator -> pressures;
 then identifier(state k) -> tire parameters for step k+1 (off the critical path, as on
 the bus where the supervisor uses the newest TireParameters message it has).
+
+The sample's step counter passes the same StepGate as on the bus: a sample whose counter
+does not continue the sequence (far ahead or behind, duplicate, late) gives no output, as
+a node ignores it; a brake command in the safe state is "no command" for the plant, which
+then applies the true master-cylinder pressure.
 """
 from dataclasses import dataclass
 from typing import Any
@@ -16,6 +21,7 @@ import numpy as np
 
 from esc_common.config import load_config
 from esc_common.signals import BrakeTargets, SensorSample, StateEstimate, TireEstimate, YawMoment
+from esc_common.step_gate import StepGate
 from esc_common.vehicle import VehicleParams, load_vehicle
 from esc_coordinator.coordinator import Coordinator, CoordinatorConfig
 from esc_estimators.state_estimator import EstimatorConfig, VehicleStateEstimator
@@ -41,6 +47,7 @@ class EscPipeline:
         self.supervisor = Supervisor(vehicle, supervisor)
         self.coordinator = Coordinator(vehicle, coordinator)
         self.tires = self.identifier.last
+        self.gate = StepGate()
 
     @classmethod
     def from_config(cls, vehicle: str | VehicleParams = 'd_class_sedan',
@@ -63,15 +70,19 @@ class EscPipeline:
             load_config(CoordinatorConfig, 'esc_coordinator', 'coordinator.yaml', 'coordinator',
                         overrides.get('coordinator')))
 
-    def step(self, sensors: SensorSample) -> PipelineOutput:
+    def step(self, sensors: SensorSample) -> PipelineOutput | None:
+        """Outputs of step ``sensors.step``; None if its counter is not plausible."""
+        if not self.gate.check(sensors.step).accepted:
+            return None
         tires = self.tires
         state = self.estimator.update(sensors, tires)
         command = self.supervisor.step(state, tires)
-        brakes = self.coordinator.step(command, state, tires, sensors.master_cylinder_pressure,
-                                       np.asarray(sensors.brake_pressure, dtype=float))
+        brakes = self.coordinator.step(command, state, tires, state.master_cylinder_pressure,
+                                       state.brake_pressure)
         self.tires = self.identifier.update(state)
         return PipelineOutput(state, tires, command, brakes)
 
-    def __call__(self, sensors: SensorSample) -> np.ndarray:
-        """Brake-controller interface of the offline runner."""
-        return self.step(sensors).brakes.pressure
+    def __call__(self, sensors: SensorSample) -> np.ndarray | None:
+        """Brake-controller interface of the offline runner (None: no command)."""
+        out = self.step(sensors)
+        return None if out is None or out.brakes.safe_state else out.brakes.pressure

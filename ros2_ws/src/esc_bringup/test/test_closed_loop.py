@@ -12,6 +12,7 @@ import pytest
 from esc_bringup.closed_loop import run_closed_loop, summarize
 from esc_bringup.pipeline import EscPipeline
 from esc_common.metrics import SPIN_OUT_BETA, moving
+from esc_common.signals import StateStatus
 from esc_common.vehicle import load_vehicle
 from esc_plant_sim.offline import make_plant
 
@@ -149,20 +150,24 @@ def test_stabilises_with_every_ten_percent_mismatch_combination():
         assert not m['spin_out'], scale
 
 
-def test_bad_sensor_sample_gives_driver_pressure_and_recovers():
+def test_nan_yaw_rate_during_intervention_is_substituted_and_recovers():
     plant = make_plant(HIGH)
     pipeline = EscPipeline.from_config(plant.model.vehicle, 'proposed')
     for _ in range(260):                    # into the braking turn, ESC active
         sample, _ = plant.sample()
         plant.advance(pipeline(sample))
     sample, _ = plant.sample()
-    bad = replace(sample, yaw_rate=math.nan)
-    out = pipeline.step(bad)
-    assert np.array_equal(out.brakes.pressure, np.full(4, sample.master_cylinder_pressure))
-    assert out.command.mz == 0.0 and 'yaw_rate' in out.command.reason
+    out = pipeline.step(replace(sample, yaw_rate=math.nan))
+    # every wheel is braked here: (a_y - v_y') / v_x stands in; the ESC keeps acting
+    assert out.state.status == StateStatus.DEGRADED and 'yaw_rate' in out.state.status_reason
+    assert out.state.sensor_faults and np.all(np.isfinite(out.brakes.pressure))
+    assert abs(out.state.yaw_rate - sample.yaw_rate) < 0.05 and out.command.mz != 0.0
     plant.advance(out.brakes.pressure)
+    statuses = []
     for _ in range(30):
         sample, truth = plant.sample()
-        plant.advance(pipeline(sample))
+        out = pipeline.step(sample)
+        statuses.append(out.state.status)
+        plant.advance(out.brakes.pressure)
     assert abs(truth.beta) < SPIN_OUT_BETA
-    assert np.all(np.isfinite(pipeline.step(plant.sample()[0]).brakes.pressure))
+    assert statuses[-1] == StateStatus.OK and out.state.sensor_faults == 0

@@ -44,7 +44,9 @@ def sensors_from_msg(msg: SensorData) -> SensorSample:
 
 def state_to_msg(s: StateEstimate, stamp: Time) -> VehicleState:
     msg = VehicleState(version=VehicleState.VERSION, step=int(s.step), status=int(s.status),
-                       status_reason=s.status_reason)
+                       status_reason=s.status_reason, sensor_faults=int(s.sensor_faults),
+                       sensor_faults_latched=int(s.sensor_faults_latched),
+                       master_cylinder_pressure=float(s.master_cylinder_pressure))
     msg.header.stamp = stamp
     msg.header.frame_id = 'base_link'
     for name in ('vx', 'vy', 'beta', 'beta_dot', 'ax', 'ay', 'fy_front', 'fy_rear'):
@@ -54,6 +56,7 @@ def state_to_msg(s: StateEstimate, stamp: Time) -> VehicleState:
     msg.steer_angle = float(s.steer_angle)
     msg.fx, msg.fz = s.fx, s.fz
     msg.slip_ratio, msg.slip_angle = s.slip_ratio, s.slip_angle
+    msg.brake_pressure = np.asarray(s.brake_pressure, dtype=float)
     return msg
 
 
@@ -65,7 +68,10 @@ def state_from_msg(msg: VehicleState) -> StateEstimate:
         ax=msg.ax, ay=msg.ay, steer_angle=msg.steer_angle, fx=np.array(msg.fx, dtype=float),
         fy_front=msg.fy_front, fy_rear=msg.fy_rear, fz=np.array(msg.fz, dtype=float),
         slip_ratio=np.array(msg.slip_ratio, dtype=float),
-        slip_angle=np.array(msg.slip_angle, dtype=float))
+        slip_angle=np.array(msg.slip_angle, dtype=float), sensor_faults=int(msg.sensor_faults),
+        sensor_faults_latched=int(msg.sensor_faults_latched),
+        master_cylinder_pressure=msg.master_cylinder_pressure,
+        brake_pressure=np.array(msg.brake_pressure, dtype=float))
 
 
 def tires_to_msg(t: TireEstimate, stamp: Time) -> TireParameters:

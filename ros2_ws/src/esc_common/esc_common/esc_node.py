@@ -1,23 +1,34 @@
-"""Base of the four ESC nodes: vehicle and timing parameters, step-keyed inputs,
-diagnostics, counting publishers, clean finish. Imports rclpy (node side only)."""
+"""Base of the four ESC nodes: vehicle and timing parameters, step-keyed inputs with a
+plausibility gate on the step counter, diagnostics with a liveness heartbeat, counting
+publishers, clean finish. Imports rclpy (node side only).
+
+Diagnostics are stamped with the newest sim stamp the node has seen (zero before any
+input), never with wall time, so every bag's stamps lie within the run's sim time.
+"""
+import time
 from typing import Any
 
+from builtin_interfaces.msg import Time
 from rclpy.clock import Clock, ClockType
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 
 from esc_common import topics
 from esc_common.config import node_parameters
-from esc_common.ros_node import Diagnostics, StepInputs, StopFlag, Stopwatch, TimingLog, declare, stack_qos
+from esc_common.ros_node import Diagnostics, StopFlag, Stopwatch, TimingLog, declare, stack_qos
 from esc_common.signals import prior_tires
+from esc_common.step_gate import Verdict
+from esc_common.step_inputs import StepInputs
 from esc_common.vehicle import load_vehicle
 
 OK, WARN, ERROR = 0, 1, 2
 DIAGNOSTIC_EVERY = 50     # steps
+HEARTBEAT_S = 1.0         # wall s between liveness checks
 
 
 class EscNode(Node):
-    def __init__(self, name: str, package: str, config_file: str, stop: StopFlag) -> None:
+    def __init__(self, name: str, package: str, config_file: str, stop: StopFlag,
+                 driving: str) -> None:
         super().__init__(name)
         self.stop = stop
         self.package = package
@@ -31,19 +42,82 @@ class EscNode(Node):
             'wall time to wait for a missing input of a step before acting without it', 0.0, 60.0)
         self.timing = TimingLog(declare(self, 'timing_log', '',
                                         'write per-step wall timings (CSV) here at exit'))
+        self.liveness_timeout = declare(
+            self, 'liveness_timeout_s', float(defaults.get('liveness_timeout_s', 1.0)),
+            f'wall time without a message on {driving} after which the diagnostics go to ERROR '
+            '(checked every second, also before the first input)', 0.05, 600.0)
         self.qos = stack_qos()
         self.diag = Diagnostics(self, f'{package}: {name}')
-        self.inputs = StepInputs()
+        self.driving = driving
+        self.inputs = StepInputs(driving)
+        self.last_stamp = Time()
+        self._last_input = time.monotonic()
+        self._silent = False
         self.sent: dict[str, int] = {topics.DIAGNOSTICS: 0}
         self.watch = Stopwatch()
-        self.last_step = -1
         self.level = OK
         self.message = 'waiting for input'
         self._pubs: dict[str, Any] = {}
         v = self.vehicle
         self.prior = prior_tires(v.cornering_stiffness_front, v.cornering_stiffness_rear, v.mu_prior)
         # timeouts run on the wall clock: in lockstep the sim clock stops when inputs are missing
-        self.create_timer(0.02, self.poll, clock=Clock(clock_type=ClockType.STEADY_TIME))
+        steady = Clock(clock_type=ClockType.STEADY_TIME)
+        self.create_timer(0.02, self.poll, clock=steady)
+        self.create_timer(HEARTBEAT_S, self._heartbeat, clock=steady)
+
+    @property
+    def last_step(self) -> int:
+        """Newest step this node has produced an output for (-1: none in this epoch)."""
+        return self.inputs.processed
+
+    def receive(self, topic: str, step: int, value: Any, stamp: Time) -> bool:
+        """Store an input if its step counter is plausible; True if stored. A rejected,
+        duplicate or late counter is reported (the message is not used)."""
+        verdict = self.inputs.add(topic, step, value)
+        if topic == self.driving:
+            self._last_input = time.monotonic()
+            if self._silent:
+                self._silent = False
+                self.get_logger().info(f'input on {self.driving} again')
+        if verdict is Verdict.ACCEPT or verdict is Verdict.RESYNC:
+            if topic == self.driving:
+                if stamp.sec > self.last_stamp.sec or (stamp.sec == self.last_stamp.sec and
+                                                       stamp.nanosec >= self.last_stamp.nanosec) \
+                        or verdict is Verdict.RESYNC:
+                    self.last_stamp = stamp
+                if verdict is Verdict.RESYNC:
+                    self._counter_fault(WARN, self.inputs.gate.last_reason)
+            return True
+        if topic == self.driving:
+            level = ERROR if verdict is Verdict.REJECT else WARN
+            self._counter_fault(level, f'{topic}: {self.inputs.gate.last_reason}')
+        return False
+
+    def _counter_fault(self, level: int, message: str) -> None:
+        counts = self.inputs.gate.counts
+        self.get_logger().warn(message, throttle_duration_sec=1.0)
+        self.diag.publish(self.last_stamp, level, message, {
+            'step': self.last_step, 'rejected_steps': counts.rejected,
+            'duplicate_steps': counts.duplicate, 'late_steps': counts.late,
+            'resyncs': counts.resyncs, 'ignored_inputs': self.inputs.ignored})
+        self.sent[topics.DIAGNOSTICS] = self.diag.count
+
+    def _heartbeat(self) -> None:
+        """Liveness: ERROR 'no input for X s' when the driving topic has been silent for
+        liveness_timeout_s (published only while someone listens to /diagnostics)."""
+        silent_for = time.monotonic() - self._last_input
+        if silent_for < self.liveness_timeout or self.diag.pub.get_subscription_count() == 0:
+            return
+        if not self._silent:
+            self.get_logger().error(f'no input on {self.driving} for {silent_for:.1f} s: '
+                                    'ESC passive (telltale on); check the nodes upstream')
+        self._silent = True
+        self.level, self.message = ERROR, f'no input for {silent_for:.1f} s'
+        self.diag.publish(self.last_stamp, ERROR,
+                          f'no input on {self.driving} for {silent_for:.1f} s',
+                          {'step': self.last_step, 'telltale': 'on', 'input': self.driving,
+                           'silent_s': f'{silent_for:.1f}'})
+        self.sent[topics.DIAGNOSTICS] = self.diag.count
 
     def publisher(self, msg_type, topic: str):
         pub = self.create_publisher(msg_type, topic, self.qos)
@@ -94,7 +168,7 @@ class EscNode(Node):
         from rclpy.duration import Duration
         counts = {f'published[{t}]': n for t, n in self.sent.items() if t != topics.DIAGNOSTICS}
         counts[f'published[{topics.DIAGNOSTICS}]'] = self.diag.count + 1   # this one included
-        self.diag.publish(self.get_clock().now().to_msg(), self.level, 'shutdown',
+        self.diag.publish(self.last_stamp, self.level, 'shutdown',
                           {'step': self.last_step, **counts})
         self.sent[topics.DIAGNOSTICS] = self.diag.count
         for pub in [*self._pubs.values(), self.diag.pub]:

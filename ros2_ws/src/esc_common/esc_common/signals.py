@@ -53,6 +53,10 @@ class StateEstimate:
     fz: np.ndarray
     slip_ratio: np.ndarray
     slip_angle: np.ndarray
+    sensor_faults: int = 0                 # bit mask of sensor signals not believed
+    sensor_faults_latched: int = 0         # bit mask of signals latched faulty
+    master_cylinder_pressure: float = 0.0  # Pa, believed driver demand
+    brake_pressure: np.ndarray = field(default_factory=lambda: np.zeros(4))  # Pa, believed
 
 
 @dataclass
@@ -112,7 +116,8 @@ class BrakeTargets:
     esc_pressure: np.ndarray
     driver_pressure: float
     slip_limited: np.ndarray = field(default_factory=lambda: np.zeros(4, dtype=bool))
-    safe_state: bool = False        # inputs missing: the driver's pressure passed through
+    safe_state: bool = False        # no usable input: no ESC, the plant applies the driver's
+    reason: str = ''                # why the safe state
 
     @property
     def esc_active(self) -> bool:

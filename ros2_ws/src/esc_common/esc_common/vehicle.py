@@ -12,6 +12,45 @@ GRAVITY = 9.80665  # m/s^2
 
 
 @dataclass(frozen=True)
+class SensorLimits:
+    """Plausibility limits of the production sensors (the vehicle file's ``sensors``)."""
+
+    steering_wheel_angle_max: float    # rad
+    steering_rate_max: float           # rad/s
+    wheel_speed_max: float             # rad/s
+    wheel_speed_min: float             # rad/s (negative: reversing)
+    wheel_acceleration_max: float      # rad/s^2
+    acceleration_max: float            # m/s^2
+    jerk_max: float                    # m/s^3
+    yaw_rate_max: float                # rad/s
+    yaw_acceleration_max: float        # rad/s^2
+    pressure_max: float                # Pa
+    pressure_rate_max: float           # Pa/s
+    engine_torque_min: float           # N m
+    engine_torque_max: float           # N m
+
+
+def _sensor_limits(f: Fields) -> SensorLimits:
+    pos = {'low': 0.0, 'strict_low': True}
+    limits = SensorLimits(
+        steering_wheel_angle_max=f.number('steering_wheel_angle_max', high=100.0, **pos),
+        steering_rate_max=f.number('steering_rate_max', high=1000.0, **pos),
+        wheel_speed_max=f.number('wheel_speed_max', high=1e4, **pos),
+        wheel_speed_min=f.number('wheel_speed_min', -1e4, 0.0),
+        wheel_acceleration_max=f.number('wheel_acceleration_max', high=1e6, **pos),
+        acceleration_max=f.number('acceleration_max', high=1000.0, **pos),
+        jerk_max=f.number('jerk_max', high=1e6, **pos),
+        yaw_rate_max=f.number('yaw_rate_max', high=100.0, **pos),
+        yaw_acceleration_max=f.number('yaw_acceleration_max', high=1e4, **pos),
+        pressure_max=f.number('pressure_max', high=1e9, **pos),
+        pressure_rate_max=f.number('pressure_rate_max', high=1e12, **pos),
+        engine_torque_min=f.number('engine_torque_min', -1e5, 0.0),
+        engine_torque_max=f.number('engine_torque_max', high=1e5, **pos))
+    f.finish()
+    return limits
+
+
+@dataclass(frozen=True)
 class VehicleParams:
     """Body, wheel, steering and brake data (SI). Derived values are properties."""
 
@@ -51,6 +90,7 @@ class VehicleParams:
     longitudinal_stiffness: float      # N per unit slip, one tire
     relaxation_length: float           # m
     mu_prior: float
+    sensor_limits: SensorLimits
     raw: dict[str, Any]
 
     @property
@@ -123,6 +163,7 @@ def load_vehicle(name_or_path: str | Path) -> VehicleParams:
         top.sub(k) for k in ('body', 'wheels', 'steering', 'brakes', 'esc'))
     powertrain = top.sub('powertrain')   # the plant reads the rest of this section
     top.raw('tire')                      # plant only
+    limits = _sensor_limits(top.sub('sensors'))
     top.finish()
     pos = {'low': 0.0, 'strict_low': True}
     params = VehicleParams(
@@ -162,6 +203,7 @@ def load_vehicle(name_or_path: str | Path) -> VehicleParams:
         longitudinal_stiffness=esc.number('longitudinal_stiffness', high=1e7, **pos),
         relaxation_length=esc.number('relaxation_length', high=5.0, **pos),
         mu_prior=esc.number('mu_prior', 0.05, 1.5),
+        sensor_limits=limits,
         raw=data,
     )
     for section in (body, wheels, steering, brakes, esc):

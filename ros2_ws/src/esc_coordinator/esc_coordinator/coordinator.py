@@ -3,8 +3,11 @@
 Per step: the driver-only slip of each wheel (from the master-cylinder pressure), the
 optimal allocation of M_z (allocation.py, eq. 34-37), pressures by eq. 38 added on top of
 the driver's, slip limiting, then pressure and rate limits. The output is never NaN,
-never negative and never above the maximum pressure; on invalid input it is the
-driver's pressure on every wheel (the safe state).
+never negative and never above the maximum pressure. On invalid input it is the safe
+state: no ESC pressure, ``safe_state`` set with the reason, and the driver's pressure as
+the targets (the plant's passive hydraulics apply the true master-cylinder pressure in
+that state, so a faulty pressure reading cannot change the driver's braking). The
+driver's and the measured pressures are the estimator's believed values.
 """
 from dataclasses import dataclass
 import math
@@ -88,17 +91,32 @@ class Coordinator:
                 side = -1
         return k
 
+    @staticmethod
+    def _invalid_input(command: YawMoment, s: StateEstimate, t: TireEstimate, driver: float,
+                       measured: np.ndarray) -> str:
+        """Why the inputs cannot be acted on ('' if they can)."""
+        if not math.isfinite(driver):
+            return f'driver pressure {driver} not finite'
+        if s.status == StateStatus.INVALID:
+            return f'vehicle state invalid: {s.status_reason}'
+        inputs = {'M_z': command.mz, 'mu': t.mu, 'C_f': t.c_front, 'C_r': t.c_rear,
+                  'steer_angle': s.steer_angle}
+        inputs.update({f'{name}[{i}]': x for name, xs in (
+            ('fz', s.fz), ('slip_angle', s.slip_angle), ('slip_ratio', s.slip_ratio),
+            ('brake_pressure', measured)) for i, x in enumerate(xs)})
+        bad = [k for k, x in inputs.items() if not math.isfinite(x)]
+        return f'non-finite input: {", ".join(bad)}' if bad else ''
+
     def step(self, command: YawMoment, s: StateEstimate, t: TireEstimate, driver: float,
              measured: np.ndarray) -> BrakeTargets:
         cfg = self.cfg
-        driver = float(driver) if math.isfinite(driver) else 0.0
-        driver = min(max(driver, 0.0), cfg.max_pressure)
+        reason = self._invalid_input(command, s, t, driver, measured)
+        driver = min(max(float(driver), 0.0), cfg.max_pressure) if math.isfinite(driver) else 0.0
         base = np.full(4, driver)
-        inputs = [command.mz, t.mu, t.c_front, t.c_rear, s.steer_angle, *s.fz, *s.slip_angle,
-                  *s.slip_ratio, *measured]
-        if s.status == StateStatus.INVALID or not all(math.isfinite(x) for x in inputs):
+        if reason:
             self.reset()
-            return BrakeTargets(command.step, base, np.zeros(4), driver)
+            return BrakeTargets(command.step, base, np.zeros(4), driver, safe_state=True,
+                                reason=reason)
         esc = np.zeros(4)
         if abs(command.mz) >= cfg.min_moment:
             model = self.wheel_model(s, t, driver)

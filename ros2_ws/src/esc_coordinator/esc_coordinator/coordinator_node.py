@@ -21,7 +21,7 @@ from esc_interfaces.msg import BrakeCommand, SensorData, TireParameters, Vehicle
 
 class CoordinatorNode(EscNode):
     def __init__(self, stop: StopFlag) -> None:
-        super().__init__('coordinator', 'esc_coordinator', 'coordinator.yaml', stop)
+        super().__init__('coordinator', 'esc_coordinator', 'coordinator.yaml', stop, 'sensors')
         self.core = Coordinator(
             self.vehicle, declare_config(self, CoordinatorConfig, self.package, self.config_file))
         self.publisher(BrakeCommand, topics.BRAKE_COMMAND)
@@ -31,23 +31,23 @@ class CoordinatorNode(EscNode):
         self.create_subscription(TireParameters, topics.TIRE_PARAMETERS, self.on_tires, self.qos)
 
     def on_sensors(self, msg: SensorData) -> None:
-        self.inputs.add('sensors', msg.step, msg)
-        self.poll()
+        if self.receive('sensors', msg.step, msg, msg.header.stamp):
+            self.poll()
 
     def on_state(self, msg: VehicleState) -> None:
-        self.inputs.add('state', msg.step, state_from_msg(msg))
-        self.poll()
+        if self.receive('state', msg.step, state_from_msg(msg), msg.header.stamp):
+            self.poll()
 
     def on_command(self, msg: YawMomentCommand) -> None:
-        self.inputs.add('command', msg.step, command_from_msg(msg))
-        self.poll()
+        if self.receive('command', msg.step, command_from_msg(msg), msg.header.stamp):
+            self.poll()
 
     def on_tires(self, msg: TireParameters) -> None:
-        self.inputs.add('tires', msg.step, tires_from_msg(msg))
-        self.poll()
+        if self.receive('tires', msg.step, tires_from_msg(msg), msg.header.stamp):
+            self.poll()
 
     def poll(self) -> None:
-        for step in self.inputs.pending('sensors', self.last_step):
+        for step in self.inputs.pending():
             state = self.inputs.get('state', step)
             command = self.inputs.get('command', step)
             tires, note = self.tires_for(step)
@@ -67,18 +67,20 @@ class CoordinatorNode(EscNode):
         sensors = self.inputs.get('sensors', step)
         self.send(topics.BRAKE_COMMAND, brakes_to_msg(targets, sensors.header.stamp))
         self.timing.add(step, started, time.time(), self.watch.last)
-        self.last_step = step
+        self.inputs.done(step)
         self.report(sensors.header.stamp, step, level, message, input_age=self.inputs.age(step),
                     esc_active=targets.esc_active,
                     esc_pressure_bar=f'{np.max(targets.esc_pressure) / 1e5:.2f}')
 
     def _process(self, step: int, state, command, tires, note: str) -> None:
-        sensors = self.inputs.get('sensors', step)
         started = time.time()
         with self.watch:
-            targets = self.core.step(command, state, tires, sensors.master_cylinder_pressure,
-                                     np.array(sensors.brake_pressure, dtype=float))
-        self._finish_step(step, targets, WARN if note else OK, note or 'ok', started)
+            targets = self.core.step(command, state, tires, state.master_cylinder_pressure,
+                                     state.brake_pressure)
+        if targets.safe_state:
+            self._finish_step(step, targets, ERROR, f'safe state: {targets.reason}', started)
+        else:
+            self._finish_step(step, targets, WARN if note else OK, note or 'ok', started)
 
     def _safe(self, step: int, reason: str) -> None:
         sensors = self.inputs.get('sensors', step)
@@ -87,7 +89,8 @@ class CoordinatorNode(EscNode):
             self.core.reset()
             driver = sensors.master_cylinder_pressure
             driver = min(max(driver, 0.0), self.core.cfg.max_pressure) if np.isfinite(driver) else 0.0
-            targets = BrakeTargets(step, np.full(4, driver), np.zeros(4), driver, safe_state=True)
+            targets = BrakeTargets(step, np.full(4, driver), np.zeros(4), driver, safe_state=True,
+                                   reason=reason)
         self._finish_step(step, targets, ERROR, reason, started)
 
 

@@ -14,3 +14,15 @@ estimator:
     linear_utilisation: 0.5
     saturated_utilisation: 0.85
     min_speed: 2.0
+    convergence_s: 0.2            # s of trusted tire-model observer before OK (1 / lateral_gain)
+    # sensor monitor (esc_estimators/sensor_monitor.py, MonitorConfig)
+    qualification_s: 0.1          # a cross-check fails 5 samples in a row before it flags
+    dequalification_s: 0.3        # plausible for 15 samples before a channel is believed again
+    latch_count: 3                # the third fault of a channel in a drive latches it
+    hold_max_s: 1.0               # longest hold of a channel without a substitute
+    yaw_rate_tolerance: 0.1       # rad/s
+    yaw_rate_tolerance_rel: 0.2
+    lateral_tolerance: 2.5        # m/s^2
+    steady_yaw_acceleration: 1.0  # rad/s^2
+    wheel_tolerance: 0.25
+    longitudinal_tolerance: 2.5   # m/s^2

@@ -3,41 +3,67 @@
 Stamped with the sensor sample's stamp. If the tire parameters of step k-1 have not come
 within input_timeout_s, the newest ones (or the vehicle file's priors) are used and the
 diagnostics say so.
+
+Sensor faults (esc_estimators/sensor_monitor.py) are in VehicleState (status DEGRADED with
+the substituted channels, INVALID when passive; sensor_faults bit masks) and in the
+diagnostics (WARN substituted, ERROR passive or latched). The fault memory (code, first and
+last occurrence in sim seconds, count) is read with the service ``esc/fault_memory``
+(std_srvs/Trigger, JSON in ``message``) and in every diagnostics message while it is not
+empty; ``esc/fault_memory/clear`` clears it and the latches (workshop).
 """
+import json
 import time
+
+from std_srvs.srv import Trigger
 
 from esc_common import topics
 from esc_common.conversions import sensors_from_msg, state_to_msg, tires_from_msg
-from esc_common.esc_node import OK, WARN, EscNode
+from esc_common.esc_node import ERROR, OK, WARN, EscNode
 from esc_common.ros_node import StopFlag, declare_config, run_node
 from esc_common.signals import StateStatus
 from esc_estimators.state_estimator import EstimatorConfig, VehicleStateEstimator
 from esc_interfaces.msg import SensorData, TireParameters, VehicleState
 
+FAULT_MEMORY_SERVICE = 'esc/fault_memory'
+
 
 class EstimatorNode(EscNode):
     def __init__(self, stop: StopFlag) -> None:
-        super().__init__('estimator', 'esc_estimators', 'estimator.yaml', stop)
+        super().__init__('estimator', 'esc_estimators', 'estimator.yaml', stop, 'sensors')
         self.core = VehicleStateEstimator(
             self.vehicle, declare_config(self, EstimatorConfig, self.package, self.config_file))
         self.publisher(VehicleState, topics.VEHICLE_STATE)
         self.create_subscription(SensorData, topics.SENSORS, self.on_sensors, self.qos)
         self.create_subscription(TireParameters, topics.TIRE_PARAMETERS, self.on_tires, self.qos)
+        self.create_service(Trigger, FAULT_MEMORY_SERVICE, self.on_fault_memory)
+        self.create_service(Trigger, FAULT_MEMORY_SERVICE + '/clear', self.on_clear_faults)
+
+    def on_fault_memory(self, _request, response: Trigger.Response) -> Trigger.Response:
+        response.success = True
+        response.message = json.dumps(self.core.monitor.fault_memory())
+        return response
+
+    def on_clear_faults(self, _request, response: Trigger.Response) -> Trigger.Response:
+        self.core.monitor.reset()
+        response.success = True
+        response.message = 'fault memory and latches cleared'
+        self.get_logger().info(response.message)
+        return response
 
     def on_sensors(self, msg: SensorData) -> None:
         if msg.version != SensorData.VERSION:
             self.get_logger().error(f'SensorData version {msg.version} != {SensorData.VERSION}: '
                                     'rebuild the workspace', throttle_duration_sec=1.0)
             return
-        self.inputs.add('sensors', msg.step, msg)
-        self.poll()
+        if self.receive('sensors', msg.step, msg, msg.header.stamp):
+            self.poll()
 
     def on_tires(self, msg: TireParameters) -> None:
-        self.inputs.add('tires', msg.step, tires_from_msg(msg))
-        self.poll()
+        if self.receive('tires', msg.step, tires_from_msg(msg), msg.header.stamp):
+            self.poll()
 
     def poll(self) -> None:
-        for step in self.inputs.pending('sensors', self.last_step):
+        for step in self.inputs.pending():
             tires, note = self.tires_for(step)
             if tires is None:
                 return                                     # wait for them
@@ -51,11 +77,17 @@ class EstimatorNode(EscNode):
             out = state_to_msg(state, msg.header.stamp)
         self.send(topics.VEHICLE_STATE, out)
         self.timing.add(step, received, time.time(), self.watch.last)
-        self.last_step = step
-        level = OK if state.status == StateStatus.OK and not note else WARN
-        message = note or state.status_reason or 'ok'
+        self.inputs.done(step)
+        if state.status == StateStatus.INVALID or state.sensor_faults_latched:
+            level = ERROR
+        else:
+            level = OK if state.status == StateStatus.OK and not note else WARN
+        message = state.status_reason or note or 'ok'
+        memory = self.core.monitor.fault_memory()
         self.report(msg.header.stamp, step, level, message, input_age=self.inputs.age(step),
-                    vx=f'{state.vx:.3f}', status=int(state.status))
+                    vx=f'{state.vx:.3f}', status=int(state.status),
+                    sensor_faults=state.sensor_faults, sensor_faults_latched=state.sensor_faults_latched,
+                    **({'fault_memory': json.dumps(memory)} if memory else {}))
 
 
 def main(args=None) -> int:

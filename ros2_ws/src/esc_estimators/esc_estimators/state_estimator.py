@@ -17,6 +17,18 @@ From the production sensors it estimates, every 20 ms:
   longitudinal forces and the front forces through delta (the digest's estimator note).
 - F_z,i with longitudinal and lateral (roll-stiffness distribution) load transfer.
 - kappa_i, alpha_i from the wheel-centre velocities (eq. 17).
+
+Every sample first passes the sensor monitor (sensor_monitor.py): the estimator works on
+the believed sample, in which faulty channels are substituted or held; with no usable
+substitute the state is INVALID (the ESC is passive) until the channel is plausible
+again. The states are bounded: a v_x outside [0, top wheel speed] or a v_y beyond
+45 deg of side slip (or non-finite) is re-initialised from the wheels and the tire model.
+
+Convergence: after (re)initialisation v_y starts from the tire-model observer when the
+least-utilised axle is below saturation (else 0), and the state is DEGRADED until that
+observer has been trusted for ``convergence_s`` (the sum of its weight x dt), i.e.
+about one time constant 1 / lateral_gain of the correction at full weight; a start while
+driving straight (|a_y| < 0.3 m/s^2, |r| < 0.01 rad/s) knows v_y = 0 and is OK at once.
 """
 from dataclasses import dataclass
 import math
@@ -29,13 +41,15 @@ from esc_common.signals import SensorSample, StateEstimate, StateStatus, TireEst
 from esc_common.vehicle import GRAVITY, VehicleParams
 from esc_common.vehicle_geometry import moment_arms, positions, steer_angles, wheel_velocities
 from esc_estimators.filters import FilteredDerivative
+from esc_estimators.sensor_monitor import SIGNALS, MonitorConfig, MonitorResult, SensorMonitor
 
 V_MIN = 0.5   # m/s, smallest speed used as a slip denominator
+BETA_BOUND = math.radians(45.0)   # |beta| beyond this is not a state the estimator keeps
+STRAIGHT_AY, STRAIGHT_YAW_RATE = 0.3, 0.01   # m/s^2, rad/s: driving straight, v_y = 0
 
 
 @dataclass(frozen=True)
-class EstimatorConfig:
-    period: float = spec('control period, s', 0.001, 1.0)
+class EstimatorConfig(MonitorConfig):
     derivative_cutoff_hz: float = spec('low-pass cut-off of r_dot and wheel accelerations, Hz',
                                        0.5, 50.0)
     speed_gain_free: float = spec('v_x correction gain from free-rolling wheels, 1/s', 0.0, 100.0)
@@ -46,11 +60,14 @@ class EstimatorConfig:
     free_wheel_slip: float = spec('|slip| below which a wheel may correct v_x', 0.0, 0.5)
     lateral_gain: float = spec('v_y correction gain of the tire-model observer, 1/s', 0.0, 100.0)
     linear_utilisation: float = spec('axle utilisation |F_y| / F_y,max below which the tire '
-                                     'model is fully trusted', 0.0, 1.0)
+                                     'model is fully trusted', 0.0, 1.0,
+                                     below='saturated_utilisation', strictly=True)
     saturated_utilisation: float = spec('axle utilisation above which the tire model is not '
                                         'trusted', 0.0, 1.0)
     min_speed: float = spec('below this v_x the estimate is DEGRADED (slip undefined), m/s',
                             0.0, 20.0)
+    convergence_s: float = spec('trusted tire-model observer time after (re)initialisation '
+                                'before the state is OK, s', 0.0, 10.0)
 
 
 class VehicleStateEstimator:
@@ -71,8 +88,16 @@ class VehicleStateEstimator:
         self._wheel_acc = [FilteredDerivative(config.period, config.derivative_cutoff_hz)
                            for _ in range(4)]
         self._beta_rate = FilteredDerivative(config.period, config.derivative_cutoff_hz)
+        self.monitor = SensorMonitor(vehicle, config)
+        self._vx_max = vehicle.sensor_limits.wheel_speed_max * vehicle.wheel_radius
         self.vx: float | None = None
         self.vy = 0.0
+        self._trust = 0.0                 # s of trusted model observer since (re)init
+        self._init_vy = True
+        self._model_ay: float | None = None
+        self._rdot = 0.0
+        self._vy_rate = 0.0
+        self.last_monitor: MonitorResult | None = None
 
     @staticmethod
     def _static_roll_gain(v: VehicleParams) -> float:
@@ -93,25 +118,27 @@ class VehicleStateEstimator:
         return front, rear
 
     def reset(self) -> None:
+        """Forget the vehicle state (the sensor monitor's faults and memory persist)."""
         self.vx = None
         self.vy = 0.0
+        self._trust = 0.0
+        self._init_vy = True
+        self._model_ay = None
         self._yaw_acc.reset()
         self._beta_rate.reset()
         for f in self._wheel_acc:
             f.reset()
 
     # ---- one step -------------------------------------------------------------------
-    def update(self, s: SensorSample, tires: TireEstimate) -> StateEstimate:
+    def update(self, raw: SensorSample, tires: TireEstimate) -> StateEstimate:
         v, cfg, dt = self.v, self.cfg, self.cfg.period
-        inputs = np.array([s.steering_wheel_angle, s.engine_torque, s.master_cylinder_pressure,
-                           s.ax, s.ay, s.yaw_rate, *s.wheel_speed, *s.brake_pressure])
-        if not np.all(np.isfinite(inputs)):
-            names = ['steering_wheel_angle', 'engine_torque', 'master_cylinder_pressure', 'ax',
-                     'ay', 'yaw_rate'] + [f'wheel_speed[{i}]' for i in range(4)] \
-                + [f'brake_pressure[{i}]' for i in range(4)]
-            bad = [n for n, x in zip(names, inputs, strict=True) if not math.isfinite(x)]
+        checked = self.monitor.check(raw, self.vx, self._rdot, self._model_ay, tires.mu,
+                                     self._vy_rate)
+        self.last_monitor = checked
+        if checked.passive:
             self.reset()
-            return self._invalid(s, f'non-finite sensor input: {", ".join(bad)}')
+            return self._invalid(raw, f'sensor fault, passive: {checked.passive}', checked)
+        s = checked.sample
 
         delta = s.steering_wheel_angle / v.steering_ratio
         r = s.yaw_rate
@@ -139,15 +166,41 @@ class VehicleStateEstimator:
 
         # longitudinal speed
         vx = self._update_speed(s, ax, r, delta, fx)
-        status, reason = StateStatus.OK, ''
-        if vx < cfg.min_speed:
-            status, reason = StateStatus.DEGRADED, f'low speed v_x = {vx:.2f} m/s'
+        notes = []
+        if not (math.isfinite(vx) and -1.0 <= vx <= self._vx_max):
+            notes.append(f'v_x {vx:.3g} m/s out of bounds: re-initialised from the wheels')
+            self.vx = None
+            vx = self._update_speed(s, ax, r, delta, fx)
+            self._restart_lateral()
 
         # lateral speed: kinematic prediction + tire-model correction
-        vy_pred = self.vy + dt * (ay - r * vx)
         vy_model, weight = self._model_lateral_speed(vx, r, delta, fy_front, fy_rear, fz, fx, tires)
+        if self._init_vy:
+            self.vy = vy_model if weight > 0.0 else 0.0
+            self._init_vy = False
+            if abs(ay) < STRAIGHT_AY and abs(r) < STRAIGHT_YAW_RATE:
+                self.vy, self._trust = 0.0, cfg.convergence_s    # straight ahead: v_y = 0 is known
+        vy_pred = self.vy + dt * (ay - r * vx)
         gain = min(cfg.lateral_gain * dt * weight, 1.0)
         self.vy = vy_pred + gain * (vy_model - vy_pred) if vx >= cfg.min_speed else 0.0
+        if not (math.isfinite(self.vy) and abs(self.vy) <= max(vx, 1.0) * math.tan(BETA_BOUND)):
+            notes.append(f'v_y {self.vy:.3g} m/s out of bounds: re-initialised')
+            self._restart_lateral()
+            self.vy = vy_model if weight > 0.0 and math.isfinite(vy_model) else 0.0
+        self._trust += weight * dt
+
+        status, reason = StateStatus.OK, ''
+        if checked.faulty:
+            status = StateStatus.DEGRADED
+            reason = 'sensor fault, substituted: ' + ', '.join(
+                f'{n} ({why})' for n, why in checked.reasons.items())
+        elif vx < cfg.min_speed:
+            status, reason = StateStatus.DEGRADED, f'low speed v_x = {vx:.2f} m/s'
+        elif self._trust < cfg.convergence_s - 1e-9:
+            status, reason = StateStatus.DEGRADED, (
+                f'observer converging ({self._trust:.2f} of {cfg.convergence_s:.2f} s trusted)')
+        if notes:
+            status, reason = StateStatus.DEGRADED, '; '.join([*notes, reason] if reason else notes)
 
         beta = math.atan2(self.vy, max(vx, V_MIN))
         beta_dot = self._beta_rate.update(beta)
@@ -155,11 +208,32 @@ class VehicleStateEstimator:
         ref = np.maximum(np.abs(vcx), V_MIN)
         slip_ratio = (s.wheel_speed * rw - vcx) / ref
         slip_angle = np.arctan2(-vcy, ref)
+        self._rdot = rdot
+        self._vy_rate = vx * beta_dot
+        self._model_ay = self._tire_model_ay(delta, fx, fz, slip_ratio, slip_angle, tires)
         return StateEstimate(
             step=s.step, time=s.time, status=status, status_reason=reason, vx=vx, vy=self.vy,
             beta=beta, beta_dot=beta_dot, yaw_rate=r, yaw_acceleration=rdot, ax=ax, ay=ay,
             steer_angle=delta, fx=fx, fy_front=fy_front, fy_rear=fy_rear, fz=fz,
-            slip_ratio=slip_ratio, slip_angle=slip_angle)
+            slip_ratio=slip_ratio, slip_angle=slip_angle, sensor_faults=checked.faulty,
+            sensor_faults_latched=checked.latched,
+            master_cylinder_pressure=s.master_cylinder_pressure,
+            brake_pressure=np.array(s.brake_pressure, dtype=float))
+
+    def _restart_lateral(self) -> None:
+        self._trust = 0.0
+        self._init_vy = True
+
+    def _tire_model_ay(self, delta: float, fx: np.ndarray, fz: np.ndarray, kappa: np.ndarray,
+                       alpha: np.ndarray, tires: TireEstimate) -> float:
+        """a_y the brush model (eq. 14-17) gives at the estimated slips: the monitor's
+        substitute for a faulty accelerometer."""
+        c_alpha = (0.5 * tires.c_front, 0.5 * tires.c_front, 0.5 * tires.c_rear, 0.5 * tires.c_rear)
+        fy = [brush_tire.forces(float(kappa[i]), math.tan(float(alpha[i])),
+                                self.v.longitudinal_stiffness, c_alpha[i], tires.mu,
+                                float(fz[i]))[1] for i in range(4)]
+        c, s = math.cos(delta), math.sin(delta)
+        return ((fy[0] + fy[1]) * c + fy[2] + fy[3] + (fx[0] + fx[1]) * s) / self.v.mass
 
     def _axle_lateral_forces(self, ay: float, rdot: float, delta: float, fx: np.ndarray,
                              fz: np.ndarray) -> tuple[float, float]:
@@ -232,10 +306,17 @@ class VehicleStateEstimator:
         weight = min(max((cfg.saturated_utilisation - use) / span, 0.0), 1.0)
         return vy, weight
 
-    def _invalid(self, s: SensorSample, reason: str) -> StateEstimate:
+    def _invalid(self, s: SensorSample, reason: str, checked: MonitorResult) -> StateEstimate:
         zeros = np.zeros(4)
         return StateEstimate(
             step=s.step, time=s.time, status=StateStatus.INVALID, status_reason=reason, vx=0.0,
             vy=0.0, beta=0.0, beta_dot=0.0, yaw_rate=0.0, yaw_acceleration=0.0, ax=0.0, ay=0.0,
             steer_angle=0.0, fx=zeros, fy_front=0.0, fy_rear=0.0, fz=zeros.copy(),
-            slip_ratio=zeros.copy(), slip_angle=zeros.copy())
+            slip_ratio=zeros.copy(), slip_angle=zeros.copy(), sensor_faults=checked.faulty,
+            sensor_faults_latched=checked.latched, master_cylinder_pressure=0.0,
+            brake_pressure=zeros.copy())
+
+    @staticmethod
+    def fault_names(mask: int) -> list[str]:
+        """Names of the signals set in a sensor_faults bit mask."""
+        return [name for i, name in enumerate(SIGNALS) if mask >> i & 1]

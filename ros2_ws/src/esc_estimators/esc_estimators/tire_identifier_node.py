@@ -12,14 +12,14 @@ from esc_interfaces.msg import TireParameters, VehicleState
 
 class TireIdentifierNode(EscNode):
     def __init__(self, stop: StopFlag) -> None:
-        super().__init__('tire_identifier', 'esc_estimators', 'tire_identifier.yaml', stop)
+        super().__init__('tire_identifier', 'esc_estimators', 'tire_identifier.yaml', stop, 'state')
         self.core = TireIdentifier(
             self.vehicle, declare_config(self, IdentifierConfig, self.package, self.config_file))
         self.publisher(TireParameters, topics.TIRE_PARAMETERS)
         self.create_subscription(VehicleState, topics.VEHICLE_STATE, self.on_state, self.qos)
 
     def on_state(self, msg: VehicleState) -> None:
-        if msg.step <= self.last_step:
+        if not self.receive('state', msg.step, None, msg.header.stamp):
             return
         received = time.time()
         with self.watch:
@@ -27,7 +27,7 @@ class TireIdentifierNode(EscNode):
             out = tires_to_msg(tires, msg.header.stamp)
         self.send(topics.TIRE_PARAMETERS, out)
         self.timing.add(msg.step, received, time.time(), self.watch.last)
-        self.last_step = msg.step
+        self.inputs.done(msg.step)
         level = OK if msg.status == VehicleState.STATUS_OK else WARN
         self.report(msg.header.stamp, msg.step, level,
                     'ok' if level == OK else f'state not OK: {msg.status_reason}',

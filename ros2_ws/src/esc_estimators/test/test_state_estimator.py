@@ -52,14 +52,22 @@ def test_open_loop_limit_manoeuvre_accuracy():
     assert np.sqrt(np.mean((fy_front - true_front) ** 2)) < 0.03 * np.max(np.abs(true_front))
 
 
-def test_nan_sensor_gives_invalid_state_naming_the_field():
+def test_nan_sensor_at_start_is_passive_naming_the_field_then_recovers():
     plant = make_plant('moderate_lane_change')
     est = VehicleStateEstimator(VEHICLE, CFG)
     ident = TireIdentifier(VEHICLE, ID_CFG)
     sample, _ = plant.sample()
-    bad = replace(sample, ay=math.nan, wheel_speed=np.array([1.0, np.inf, 1.0, 1.0]))
+    bad = replace(sample, ay=math.nan, wheel_speed=np.array([70.0, np.inf, 70.0, 70.0]))
     out = est.update(bad, ident.last)
-    assert out.status == StateStatus.INVALID
+    assert out.status == StateStatus.INVALID      # no v_x yet to substitute the wheel with
     assert 'ay' in out.status_reason and 'wheel_speed[1]' in out.status_reason
-    good = est.update(sample, ident.last)          # recovers with the next valid sample
-    assert good.status == StateStatus.OK and math.isfinite(good.vx)
+    statuses = []
+    for _ in range(30):
+        plant.advance(None)
+        sample, _ = plant.sample()
+        statuses.append(est.update(sample, ident.last).status)
+    # believed again after dequalification_s (0.3 s) of plausible samples, never INVALID
+    ok_from = statuses.index(StateStatus.OK)
+    assert StateStatus.INVALID not in statuses[ok_from:] and all(
+        s == StateStatus.OK for s in statuses[ok_from:])
+    assert abs(ok_from * CFG.period - CFG.dequalification_s) <= 2 * CFG.period

@@ -1,13 +1,14 @@
 # Vehicle state estimated from SensorData (paper Sec. II estimators block).
 # Axes ISO 8855 / REP-103: x forward, y left, z up. SI units.
-uint16 VERSION=1
+uint16 VERSION=2
 uint8 FL=0
 uint8 FR=1
 uint8 RL=2
 uint8 RR=3
 # status
 uint8 STATUS_OK=0
-uint8 STATUS_DEGRADED=1         # usable, reduced accuracy (e.g. low speed)
+uint8 STATUS_DEGRADED=1         # usable, reduced accuracy (low speed, a substituted sensor,
+                                # observer converging after a (re)start)
 uint8 STATUS_INVALID=2          # do not control on this sample
 
 std_msgs/Header header          # stamp: copied from the SensorData sample it derives from
@@ -32,3 +33,11 @@ float64 fy_rear                 # N, rear axle lateral force
 float64[4] fz                   # N, vertical load
 float64[4] slip_ratio           # 1, kappa = (R_e w - v_t) / v_t
 float64[4] slip_angle           # rad, alpha, positive gives positive (leftward) force
+
+# sensor monitor (esc_estimators/sensor_monitor.py): bit i = signal i of
+# steering_wheel_angle, engine_torque, master_cylinder_pressure, ax, ay, yaw_rate,
+# wheel_speed[0..3], brake_pressure[0..3]
+uint32 sensor_faults            # signals not believed in this sample (substituted or held)
+uint32 sensor_faults_latched    # signals latched faulty for the rest of the drive (telltale)
+float64 master_cylinder_pressure  # Pa, believed driver brake demand
+float64[4] brake_pressure       # Pa, believed wheel pressures

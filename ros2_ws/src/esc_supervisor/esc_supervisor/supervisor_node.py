@@ -25,7 +25,7 @@ ENABLE_SERVICE = 'esc/set_enabled'
 
 class SupervisorNode(EscNode):
     def __init__(self, stop: StopFlag) -> None:
-        super().__init__('supervisor', 'esc_supervisor', 'supervisor.yaml', stop)
+        super().__init__('supervisor', 'esc_supervisor', 'supervisor.yaml', stop, 'state')
         config = declare_config(self, SupervisorConfig, self.package, self.config_file,
                                 mutable=('variant',))
         self.core = Supervisor(self.vehicle, config)
@@ -58,24 +58,23 @@ class SupervisorNode(EscNode):
         return response
 
     def on_state(self, msg: VehicleState) -> None:
-        self.inputs.add('state', msg.step, state_from_msg(msg))
-        self.inputs.by_topic.setdefault('stamps', {})[msg.step] = msg.header.stamp
-        self.poll()
+        if self.receive('state', msg.step, (state_from_msg(msg), msg.header.stamp),
+                        msg.header.stamp):
+            self.poll()
 
     def on_tires(self, msg: TireParameters) -> None:
-        self.inputs.add('tires', msg.step, tires_from_msg(msg))
-        self.poll()
+        if self.receive('tires', msg.step, tires_from_msg(msg), msg.header.stamp):
+            self.poll()
 
     def poll(self) -> None:
-        for step in self.inputs.pending('state', self.last_step):
+        for step in self.inputs.pending():
             tires, note = self.tires_for(step)
             if tires is None:
                 return                                     # wait for them
             self._process(step, tires, note)
 
     def _process(self, step: int, tires, note: str) -> None:
-        state = self.inputs.get('state', step)
-        stamp = self.inputs.by_topic['stamps'][step]
+        state, stamp = self.inputs.get('state', step)
         received = time.time()
         with self.watch:
             command = self.core.step(state, tires)
@@ -83,7 +82,7 @@ class SupervisorNode(EscNode):
         self.send(topics.YAW_MOMENT, cmd)
         self.send(topics.SUPERVISOR_DEBUG, dbg)
         self.timing.add(step, received, time.time(), self.watch.last)
-        self.last_step = step
+        self.inputs.done(step)
         if command.saturation == Saturation.INVALID_INPUT:
             level, message = ERROR, f'malfunction, no intervention: {command.reason}'
         elif note:

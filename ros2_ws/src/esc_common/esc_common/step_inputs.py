@@ -1,0 +1,80 @@
+"""Inputs of a step-driven node, keyed by the step counter of the messages (no ROS).
+
+The *driving* topic (the one a node produces one output per step for) goes through a
+:class:`~esc_common.step_gate.StepGate`: only steps that continue its sequence are stored,
+so a corrupt counter is never adopted. Other topics are stored only when their step lies
+near the driving sequence (``keep`` behind to ``max_gap`` ahead). A resynchronisation
+(the source restarted) or :meth:`reset` starts a new epoch and drops every stored input.
+Old steps are dropped so memory stays bounded.
+"""
+import time
+from typing import Any
+
+from esc_common.step_gate import StepGate, Verdict
+
+
+class StepInputs:
+    def __init__(self, driving: str, keep: int = 200, gate: StepGate | None = None) -> None:
+        self.driving = driving
+        self.keep = keep
+        self.gate = gate or StepGate()
+        self.by_topic: dict[str, dict[int, Any]] = {}
+        self.arrival: dict[int, float] = {}
+        self.processed = -1            # newest step the node has produced an output for
+        self.ignored = 0               # secondary-topic messages outside the window
+
+    def reset(self) -> None:
+        """New epoch (a new run): forget every input and the step sequence."""
+        self.gate.reset()
+        self.by_topic.clear()
+        self.arrival.clear()
+        self.processed = -1
+
+    def add(self, topic: str, step: int, value: Any) -> Verdict:
+        """Store ``value`` of ``topic`` for ``step`` if its counter is plausible."""
+        if topic == self.driving:
+            verdict = self.gate.check(step)
+            if verdict is Verdict.RESYNC:
+                self.by_topic.clear()
+                self.arrival.clear()
+                self.processed = step - 1
+            if not verdict.accepted:
+                return verdict
+        elif self.gate.last >= 0 and not -self.keep <= step - self.gate.last <= self.gate.max_gap:
+            self.ignored += 1
+            return Verdict.REJECT
+        table = self.by_topic.setdefault(topic, {})
+        if step in table:
+            return Verdict.DUPLICATE
+        table[step] = value
+        self.arrival.setdefault(step, time.time())
+        self._trim(table)
+        return Verdict.ACCEPT
+
+    def _trim(self, table: dict[int, Any]) -> None:
+        if len(table) > self.keep:
+            for old in sorted(table)[:len(table) - self.keep]:
+                del table[old]
+        if len(self.arrival) > self.keep:
+            for old in sorted(self.arrival)[:len(self.arrival) - self.keep]:
+                del self.arrival[old]
+
+    def get(self, topic: str, step: int) -> Any:
+        return self.by_topic.get(topic, {}).get(step)
+
+    def newest(self, topic: str, before: int) -> Any:
+        """The newest value of ``topic`` with a step below ``before`` (None if none)."""
+        table = self.by_topic.get(topic, {})
+        steps = [s for s in table if s < before]
+        return table[max(steps)] if steps else None
+
+    def pending(self) -> list[int]:
+        """Driving steps received but not yet processed, oldest first."""
+        return sorted(s for s in self.by_topic.get(self.driving, {}) if s > self.processed)
+
+    def done(self, step: int) -> None:
+        self.processed = step
+
+    def age(self, step: int) -> float:
+        """Wall time since the first input of ``step`` arrived."""
+        return time.time() - self.arrival.get(step, time.time())

@@ -1,0 +1,79 @@
+"""Step counters: a corrupt counter is never adopted; a restarted source is, after a run."""
+import pytest
+
+from esc_common.step_gate import StepGate, Verdict
+from esc_common.step_inputs import StepInputs
+
+
+def feed(gate: StepGate, steps) -> list[Verdict]:
+    return [gate.check(s) for s in steps]
+
+
+def test_far_ahead_or_behind_single_counter_is_rejected_and_not_adopted():
+    gate = StepGate()
+    feed(gate, range(100))
+    assert gate.check(1100) is Verdict.REJECT
+    assert gate.check(100) is Verdict.ACCEPT          # the genuine sequence goes on
+    assert gate.check(5) is Verdict.REJECT            # far behind
+    assert gate.check(101) is Verdict.ACCEPT and gate.last == 101
+    assert gate.counts.rejected == 2
+
+
+def test_duplicates_and_late_messages_are_ignored():
+    gate = StepGate()
+    feed(gate, range(10))
+    assert gate.check(9) is Verdict.DUPLICATE
+    assert gate.check(12) is Verdict.ACCEPT           # 10 and 11 lost: a gap, not a fault
+    assert gate.check(11) is Verdict.LATE
+    assert gate.check(12) is Verdict.DUPLICATE
+    assert gate.last == 12
+
+
+def test_restarted_source_is_adopted_after_contiguous_steps_only():
+    gate = StepGate(resync_count=10)
+    feed(gate, range(500))
+    verdicts = feed(gate, range(0, 10))               # a plant restarted at step 0
+    assert verdicts[:9] == [Verdict.REJECT] * 9 and verdicts[9] is Verdict.RESYNC
+    assert gate.check(10) is Verdict.ACCEPT
+    # scattered corrupt counters never add up to a resynchronisation
+    gate = StepGate(resync_count=10)
+    feed(gate, range(100))
+    for k in range(100, 200):
+        assert gate.check(k).accepted
+        assert gate.check(5000 + 3 * k) is Verdict.REJECT
+
+
+def test_reset_starts_a_new_epoch_at_step_zero():
+    gate = StepGate()
+    feed(gate, range(300))
+    gate.reset()
+    assert gate.check(0) is Verdict.ACCEPT and gate.check(1) is Verdict.ACCEPT
+
+
+def test_bad_gate_parameters_are_refused():
+    with pytest.raises(ValueError, match='max_gap'):
+        StepGate(max_gap=0)
+
+
+def test_inputs_keep_only_plausible_steps_and_drop_old_ones():
+    inputs = StepInputs('sensors', keep=20)
+    for k in range(50):
+        inputs.add('sensors', k, k)
+        inputs.add('tires', k, k)
+        inputs.done(k)
+    assert inputs.add('sensors', 1050, 'poison') is Verdict.REJECT
+    assert inputs.add('tires', 1050, 'poison') is Verdict.REJECT
+    assert inputs.pending() == [] and inputs.newest('tires', 10_000) == 49
+    assert len(inputs.by_topic['sensors']) <= 20 and len(inputs.arrival) <= 20
+    assert inputs.add('sensors', 50, 50) is Verdict.ACCEPT and inputs.pending() == [50]
+
+
+def test_inputs_resync_drops_the_old_epoch():
+    inputs = StepInputs('sensors')
+    for k in range(100):
+        inputs.add('sensors', k, k)
+        inputs.done(k)
+    for k in range(10):
+        inputs.add('sensors', k, f'new {k}')
+    assert inputs.pending() == [9] and inputs.get('sensors', 9) == 'new 9'
+    assert inputs.get('sensors', 99) is None

@@ -1,0 +1,400 @@
+"""Sensor plausibility monitor of the estimator (production-ESC style signal monitoring).
+
+Every signal of a SensorSample is checked before the estimator believes it:
+
+1. **Signal checks**, each sample: finite, inside the physical range of the vehicle
+   file's ``sensors`` section, and changing no faster than its rate limit (from the last
+   plausible value, so a signal cannot creep back through a fault). Detected in the
+   sample it happens (20 ms).
+2. **Model cross-checks** (analytical redundancy), qualified over ``qualification_s``:
+   - yaw rate against two references: the kinematic yaw rate of a free-rolling axle,
+     r_w = (v_right - v_left) / track, and r_ay = a_y / v_x. The odd one out is faulty:
+     r when both references agree with each other and not with r; a_y when r and r_w
+     agree and a_y / v_x disagrees while the car is quasi-steady (|r_dot| small and the
+     hand wheel still for 0.5 s, which excludes the spin-in and the transients, where
+     a_y / v_x legitimately differs from r by beta_dot).
+   - steering against the bicycle model r = v_x delta / (L + K_us v_x^2), in the linear
+     range only (|a_y| below half the friction limit, quasi-steady), when the yaw rate
+     and the wheel reference agree.
+   - each wheel speed against the others: a wheel whose rolling speed differs from the
+     median of the other three by more than ``wheel_tolerance`` times it, while the other
+     three agree among themselves, and which is not braked or driven (a braked or
+     driven wheel may legitimately slip).
+   - a_x against the derivative of the free-rolling wheels' speed.
+   Smallest detectable faults (defaults): yaw rate off by 0.1 rad/s + 20 %; a_y off by
+   2.5 m/s^2 when steady; a wheel speed off by 25 % when free; a_x off by 2.5 m/s^2 when
+   two wheels roll free; any step change beyond the rate limits in one sample.
+3. **Debounce**: a channel that failed is *faulty* until it has been plausible again,
+   every check passing, for ``dequalification_s``. A channel that became faulty
+   ``latch_count`` times in a drive stays faulty (latched, telltale on) until reset.
+4. **Fault memory**: per fault code (``channel:check``) the first and last occurrence
+   (sim time) and the count.
+
+What replaces a faulty channel (the estimator never uses a flagged value):
+- ``yaw_rate``: substituted by the free-rolling axle's wheel yaw rate, else by
+  (a_y - v_y') / v_x with the estimator's v_y rate;
+  passive (INVALID) if neither reference is available.
+- ``ay``: substituted by the tire-model lateral acceleration (estimator's own forces).
+- ``ax``: substituted by the derivative of the free wheels' speed, else held.
+- ``wheel_speed[i]``: substituted by the speed the wheel would have rolling free at the
+  estimated v_x (no slip); excluded from the v_x correction.
+- ``brake_pressure[i]``: substituted by the master-cylinder pressure.
+- ``steering_wheel_angle``, ``engine_torque``, ``master_cylinder_pressure``: held at
+  the last plausible value for at most ``hold_max_s``, then passive (INVALID).
+"""
+from dataclasses import dataclass, field
+import math
+
+import numpy as np
+
+from esc_common.config import spec
+from esc_common.signals import SensorSample
+from esc_common.vehicle import GRAVITY, VehicleParams
+
+SCALARS = ('steering_wheel_angle', 'engine_torque', 'master_cylinder_pressure', 'ax', 'ay',
+           'yaw_rate')
+#: every monitored signal; its index is its bit in VehicleState.sensor_faults
+SIGNALS = SCALARS + tuple(f'wheel_speed[{i}]' for i in range(4)) \
+    + tuple(f'brake_pressure[{i}]' for i in range(4))
+BIT = {name: 1 << i for i, name in enumerate(SIGNALS)}
+HELD = ('steering_wheel_angle', 'engine_torque', 'master_cylinder_pressure')
+MIN_CHECK_SPEED = 5.0     # m/s: below it the model cross-checks are not evaluated
+FREE_SLIP = 0.03          # a wheel is a speed reference only within 3 % of v_x
+FREE_TORQUE_SLIP = 0.005  # drive/brake torque that slips a wheel by 0.5 %: still "free"
+STEADY_S = 0.5            # s of small r_dot and a still hand wheel: quasi-steady
+STEADY_STEER_RATE = 0.5   # rad/s of hand wheel below which it counts as held still
+
+
+@dataclass(frozen=True)
+class MonitorConfig:
+    """The monitor's part of the estimator's configuration (EstimatorConfig extends it)."""
+
+    period: float = spec('control period, s', 0.001, 1.0)
+    qualification_s: float = spec('a cross-check must fail this long to flag a channel, s',
+                                  0.0, 5.0)
+    dequalification_s: float = spec('a flagged channel must be plausible this long to be '
+                                    'believed again, s', 0.0, 10.0)
+    latch_count: int = spec('faults of one channel in a drive after which it stays faulty',
+                            1, 1000)
+    hold_max_s: float = spec('longest hold of a faulty channel without a substitute, s',
+                             0.0, 10.0)
+    yaw_rate_tolerance: float = spec('yaw-rate cross-check tolerance, absolute part, rad/s',
+                                     0.0, 10.0)
+    yaw_rate_tolerance_rel: float = spec('yaw-rate cross-check tolerance, relative part',
+                                         0.0, 10.0)
+    lateral_tolerance: float = spec('a_y cross-check tolerance, m/s^2', 0.0, 100.0)
+    steady_yaw_acceleration: float = spec('|r_dot| below which the car counts as '
+                                          'quasi-steady, rad/s^2', 0.0, 100.0)
+    wheel_tolerance: float = spec('relative wheel-speed disagreement that flags a free '
+                                  'wheel', 0.0, 10.0)
+    longitudinal_tolerance: float = spec('a_x cross-check tolerance, m/s^2', 0.0, 100.0)
+
+
+@dataclass
+class FaultRecord:
+    """Fault memory entry of one fault code."""
+
+    code: str
+    first: float
+    last: float
+    count: int = 1
+
+
+@dataclass
+class _Signal:
+    faulty: bool = False
+    latched: bool = False
+    reason: str = ''
+    occurrences: int = 0
+    suspect_since: float | None = None    # cross-check failing since (sim time)
+    plausible_since: float | None = None  # every check passing since (while faulty)
+    last_good: float | None = None
+    last_good_time: float = 0.0
+
+
+@dataclass
+class MonitorResult:
+    """The believed sample, and what the monitor found in this step."""
+
+    sample: SensorSample
+    faulty: int                       # bit mask (BIT) of signals not believed
+    latched: int                      # bit mask of latched signals
+    reasons: dict[str, str] = field(default_factory=dict)
+    passive: str = ''                 # non-empty: no usable substitute (state INVALID)
+
+
+class SensorMonitor:
+    def __init__(self, vehicle: VehicleParams, config: MonitorConfig) -> None:
+        self.v = vehicle
+        self.cfg = config
+        lim = vehicle.sensor_limits
+        self.limits = lim
+        p_rate = lim.pressure_rate_max
+        self._range = {'steering_wheel_angle': (-lim.steering_wheel_angle_max,
+                                                lim.steering_wheel_angle_max),
+                       'engine_torque': (lim.engine_torque_min, lim.engine_torque_max),
+                       'master_cylinder_pressure': (-0.05 * lim.pressure_max, lim.pressure_max),
+                       'ax': (-lim.acceleration_max, lim.acceleration_max),
+                       'ay': (-lim.acceleration_max, lim.acceleration_max),
+                       'yaw_rate': (-lim.yaw_rate_max, lim.yaw_rate_max)}
+        self._rate = {'steering_wheel_angle': lim.steering_rate_max,
+                      'engine_torque': math.inf, 'master_cylinder_pressure': p_rate,
+                      'ax': lim.jerk_max, 'ay': lim.jerk_max,
+                      'yaw_rate': lim.yaw_acceleration_max}
+        for i in range(4):
+            self._range[f'wheel_speed[{i}]'] = (lim.wheel_speed_min, lim.wheel_speed_max)
+            self._rate[f'wheel_speed[{i}]'] = lim.wheel_acceleration_max
+            self._range[f'brake_pressure[{i}]'] = (-0.05 * lim.pressure_max, lim.pressure_max)
+            self._rate[f'brake_pressure[{i}]'] = p_rate
+        self.signals = {name: _Signal() for name in SIGNALS}
+        self.memory: dict[str, FaultRecord] = {}
+        self._wheel_ref_speed: float | None = None
+        self._wheel_acc = 0.0
+        self._rolling: tuple[int, ...] = ()
+        self._steady_since: float | None = None
+        self._steer_gradient = vehicle.mass * (
+            vehicle.lr / vehicle.cornering_stiffness_front
+            - vehicle.lf / vehicle.cornering_stiffness_rear) / vehicle.wheelbase
+
+    def reset(self) -> None:
+        """New drive: every signal believed again, latches and fault memory cleared."""
+        self.signals = {name: _Signal() for name in SIGNALS}
+        self.memory.clear()
+        self._wheel_ref_speed = None
+        self._wheel_acc = 0.0
+        self._rolling = ()
+        self._steady_since = None
+
+    # ---- per step ------------------------------------------------------------------------
+    def check(self, s: SensorSample, vx: float | None, yaw_acceleration: float,
+              model_ay: float | None, mu: float, vy_rate: float = 0.0) -> MonitorResult:
+        """Check sample ``s`` given the estimator's previous v_x, r_dot, its tire-model
+        a_y (None before the first step), the identified mu and its v_y rate; return the
+        believed sample."""
+        values = self._values(s)
+        failures = {name: self._signal_check(name, x, s.time) for name, x in values.items()}
+        if vx is not None and vx > MIN_CHECK_SPEED:
+            self._cross_checks(s, values, failures, vx, yaw_acceleration, mu)
+        for name, reason in failures.items():
+            self._debounce(name, reason, values[name], s.time)
+        return self._substitute(s, values, vx, model_ay, vy_rate)
+
+    @staticmethod
+    def _values(s: SensorSample) -> dict[str, float]:
+        values = {name: float(getattr(s, name)) for name in SCALARS}
+        for i in range(4):
+            values[f'wheel_speed[{i}]'] = float(s.wheel_speed[i])
+            values[f'brake_pressure[{i}]'] = float(s.brake_pressure[i])
+        return values
+
+    def _signal_check(self, name: str, x: float, t: float) -> str:
+        if not math.isfinite(x):
+            return 'not_finite'
+        low, high = self._range[name]
+        if not low <= x <= high:
+            return 'range'
+        sig = self.signals[name]
+        if sig.last_good is not None:
+            elapsed = max(t - sig.last_good_time, self.cfg.period)
+            if abs(x - sig.last_good) > self._rate[name] * elapsed:
+                return 'rate'
+        return ''
+
+    def _cross_checks(self, s: SensorSample, values: dict[str, float], failures: dict[str, str],
+                      vx: float, rdot: float, mu: float) -> None:
+        cfg, v = self.cfg, self.v
+        good = {n: not failures[n] and not self.signals[n].faulty for n in SIGNALS}
+        r = values['yaw_rate']
+        ay = values['ay']                    # (its roll term is small against the tolerance)
+        r_wheel = self._wheel_yaw_rate(s, values, good)
+        tol = cfg.yaw_rate_tolerance + cfg.yaw_rate_tolerance_rel * abs(r)
+        steady = self._steady(s, values, good, rdot)
+        suspects: dict[str, str] = {}
+        if r_wheel is not None and good['yaw_rate']:
+            off_wheel = abs(r - r_wheel)
+            if not good['ay']:
+                if off_wheel >= 2.0 * tol:
+                    suspects['yaw_rate'] = 'cross_check'
+            elif off_wheel >= tol and abs(r - ay / vx) >= tol and (
+                    abs(r_wheel - ay / vx) < tol or abs(r - ay / vx) >= 2.0 * tol):
+                suspects['yaw_rate'] = 'cross_check'
+            elif off_wheel < 0.5 * tol and steady and abs(ay - r * vx) > cfg.lateral_tolerance \
+                    and abs(ay - r_wheel * vx) > cfg.lateral_tolerance:
+                suspects['ay'] = 'cross_check'
+            elif off_wheel < tol and steady and good['steering_wheel_angle'] \
+                    and abs(ay) < 0.4 * mu * GRAVITY:
+                delta = values['steering_wheel_angle'] / v.steering_ratio
+                r_model = vx * delta / (v.wheelbase + self._steer_gradient * vx * vx)
+                if abs(r - r_model) > tol + cfg.yaw_rate_tolerance:
+                    suspects['steering_wheel_angle'] = 'cross_check'
+        self._wheel_checks(s, values, good, vx, suspects)
+        for name in SIGNALS:
+            sig = self.signals[name]
+            if name in suspects:
+                if sig.suspect_since is None:
+                    sig.suspect_since = s.time
+                if s.time - sig.suspect_since >= cfg.qualification_s - 1e-9 and not failures[name]:
+                    failures[name] = suspects[name]
+            else:
+                sig.suspect_since = None
+
+    def _steady(self, s: SensorSample, values: dict[str, float], good: dict[str, bool],
+                rdot: float) -> bool:
+        """Quasi-steady for STEADY_S: small r_dot and a hand wheel held still (where
+        a_y = r v_x and the bicycle model hold)."""
+        steer = self.signals['steering_wheel_angle']
+        still = good['steering_wheel_angle'] and steer.last_good is not None and abs(
+            values['steering_wheel_angle'] - steer.last_good) < STEADY_STEER_RATE * self.cfg.period
+        if abs(rdot) < self.cfg.steady_yaw_acceleration and still:
+            if self._steady_since is None:
+                self._steady_since = s.time
+        else:
+            self._steady_since = None
+        return self._steady_since is not None and s.time - self._steady_since >= STEADY_S - 1e-9
+
+    def _wheel_torques(self, s: SensorSample) -> np.ndarray:
+        v = self.v
+        drive = abs(s.engine_torque) * v.overall_ratio * v.driveline_efficiency
+        return np.array([drive * v.drive_share[i] + v.brake_gains[i] * max(s.brake_pressure[i], 0.0)
+                         for i in range(4)])
+
+    def _free_wheels(self, s: SensorSample, good: dict[str, bool]) -> list[bool]:
+        """Wheels whose drive and brake torque leave them within FREE_TORQUE_SLIP of pure
+        rolling (slip = torque / (R C_x)), with plausible speed and pressure signals."""
+        limit = FREE_TORQUE_SLIP * self.v.longitudinal_stiffness * self.v.wheel_radius   # N m
+        torque = self._wheel_torques(s)
+        return [good[f'wheel_speed[{i}]'] and good[f'brake_pressure[{i}]'] and torque[i] < limit
+                for i in range(4)]
+
+    def _wheel_yaw_rate(self, s: SensorSample, values: dict[str, float],
+                        good: dict[str, bool]) -> float | None:
+        """r from the wheel-speed difference of a free-rolling axle (rear preferred):
+        v_right - v_left = r x track (x cos(delta) in front)."""
+        v, rw = self.v, self.v.wheel_radius
+        free = self._free_wheels(s, good)
+        for left, right, track in ((2, 3, v.track_rear), (0, 1, v.track_front)):
+            if not (free[left] and free[right]):
+                continue
+            if left == 0:
+                if not good['steering_wheel_angle']:
+                    continue
+                track *= math.cos(values['steering_wheel_angle'] / v.steering_ratio)
+            return (values[f'wheel_speed[{right}]'] - values[f'wheel_speed[{left}]']) * rw / track
+        return None
+
+    def _wheel_checks(self, s: SensorSample, values: dict[str, float], good: dict[str, bool],
+                      vx: float, suspects: dict[str, str]) -> None:
+        cfg, rw = self.cfg, self.v.wheel_radius
+        speeds = np.array([values[f'wheel_speed[{i}]'] for i in range(4)]) * rw
+        free = self._free_wheels(s, {**good, **{f'wheel_speed[{i}]': True for i in range(4)}})
+        for i in range(4):
+            others = np.delete(speeds, i)
+            ref = float(np.median(others))
+            agree = np.ptp(others) < cfg.wheel_tolerance * max(abs(ref), 1.0)
+            if free[i] and agree and abs(speeds[i] - ref) > cfg.wheel_tolerance * max(abs(ref), 1.0):
+                suspects[f'wheel_speed[{i}]'] = 'cross_check'
+        rolling = tuple(i for i in range(4) if free[i] and good[f'wheel_speed[{i}]']
+                        and abs(speeds[i] - vx) < max(FREE_SLIP * vx, 0.3))
+        if rolling != self._rolling:
+            self._rolling, self._wheel_ref_speed = rolling, None
+        if len(rolling) >= 2:
+            mean = float(np.mean(speeds[list(rolling)]))
+            if self._wheel_ref_speed is None:
+                self._wheel_acc = values['ax'] if good['ax'] else 0.0
+            else:
+                raw = (mean - self._wheel_ref_speed) / cfg.period
+                self._wheel_acc += 0.2 * (raw - self._wheel_acc)
+                if good['ax'] and abs(values['ax'] - self._wheel_acc) > cfg.longitudinal_tolerance \
+                        and abs(s.yaw_rate) * vx < 0.3 * GRAVITY:
+                    suspects['ax'] = 'cross_check'
+            self._wheel_ref_speed = mean
+        else:
+            self._wheel_ref_speed = None
+
+    def _debounce(self, name: str, reason: str, x: float, t: float) -> None:
+        sig = self.signals[name]
+        if reason:
+            code = f'{name}:{reason}'
+            record = self.memory.get(code)
+            if record is None:
+                self.memory[code] = FaultRecord(code, t, t)
+            elif not sig.faulty or record.last < t - self.cfg.period - 1e-9:
+                record.count += 1
+                record.last = t
+            else:
+                record.last = t
+            if not sig.faulty:
+                sig.occurrences += 1
+                sig.latched = sig.latched or sig.occurrences >= self.cfg.latch_count
+            sig.faulty, sig.reason, sig.plausible_since = True, reason, None
+            return
+        if sig.faulty and not sig.latched:
+            if sig.plausible_since is None:
+                sig.plausible_since = t
+            if t - sig.plausible_since >= self.cfg.dequalification_s - 1e-9:
+                sig.faulty, sig.reason = False, ''
+        if not sig.faulty:
+            sig.last_good, sig.last_good_time = x, t
+
+    # ---- substitution -----------------------------------------------------------------
+    def _substitute(self, s: SensorSample, values: dict[str, float], vx: float | None,
+                    model_ay: float | None, vy_rate: float) -> MonitorResult:
+        faulty = latched = 0
+        reasons: dict[str, str] = {}
+        passive: list[str] = []
+        for name, sig in self.signals.items():
+            if sig.faulty:
+                faulty |= BIT[name]
+                reasons[name] = sig.reason + (' (latched)' if sig.latched else '')
+            if sig.latched:
+                latched |= BIT[name]
+        if not faulty:
+            return MonitorResult(s, 0, latched)
+        out = dict(values)
+        good = {n: not self.signals[n].faulty for n in SIGNALS}
+        for name in HELD:
+            if good[name]:
+                continue
+            sig = self.signals[name]
+            if sig.last_good is None or s.time - sig.last_good_time > self.cfg.hold_max_s:
+                passive.append(f'{name} faulty ({sig.reason}), no value to hold')
+            else:
+                out[name] = sig.last_good
+        for i in range(4):
+            if not good[f'brake_pressure[{i}]']:
+                out[f'brake_pressure[{i}]'] = out['master_cylinder_pressure']
+        for i in range(4):
+            if not good[f'wheel_speed[{i}]']:
+                if vx is None:
+                    passive.append(f'wheel_speed[{i}] faulty before v_x is known')
+                    continue
+                out[f'wheel_speed[{i}]'] = vx / self.v.wheel_radius
+        if not good['yaw_rate']:
+            r_wheel = self._wheel_yaw_rate(s, out, good)
+            if r_wheel is not None:
+                out['yaw_rate'] = r_wheel
+            elif good['ay'] and vx is not None and vx > MIN_CHECK_SPEED:
+                out['yaw_rate'] = (out['ay'] - vy_rate) / vx       # v_y' = a_y - r v_x
+            else:
+                passive.append(f'yaw_rate faulty ({self.signals["yaw_rate"].reason}), no reference')
+        if not good['ay']:
+            if model_ay is None:
+                passive.append('ay faulty before the tire model has a state')
+            else:
+                out['ay'] = model_ay
+        if not good['ax']:
+            sig = self.signals['ax']
+            out['ax'] = self._wheel_acc if self._wheel_ref_speed is not None else (sig.last_good or 0.0)
+        believed = SensorSample(
+            step=s.step, time=s.time, steering_wheel_angle=out['steering_wheel_angle'],
+            wheel_speed=np.array([out[f'wheel_speed[{i}]'] for i in range(4)]),
+            engine_torque=out['engine_torque'],
+            master_cylinder_pressure=out['master_cylinder_pressure'],
+            brake_pressure=np.array([out[f'brake_pressure[{i}]'] for i in range(4)]),
+            ax=out['ax'], ay=out['ay'], yaw_rate=out['yaw_rate'])
+        return MonitorResult(believed, faulty, latched, reasons, '; '.join(passive))
+
+    def fault_memory(self) -> list[dict]:
+        """The fault memory, oldest first: code, first / last occurrence (s), count."""
+        return [{'code': r.code, 'first_s': r.first, 'last_s': r.last, 'count': r.count}
+                for r in sorted(self.memory.values(), key=lambda r: r.first)]

@@ -1,0 +1,137 @@
+"""Sensor monitor in the closed loop: faults are flagged, substituted, never acted on, and
+forgotten when they end; latches, fault memory and the restart convergence."""
+from dataclasses import replace
+import math
+
+import numpy as np
+
+from esc_bringup.pipeline import EscPipeline
+from esc_common.config import load_config
+from esc_common.signals import StateStatus
+from esc_common.vehicle import load_vehicle
+from esc_estimators.sensor_monitor import BIT
+from esc_estimators.state_estimator import EstimatorConfig, VehicleStateEstimator
+from esc_plant_sim.offline import make_plant
+
+HIGH = 'paper_high_mu_turn_brake'
+CFG = load_config(EstimatorConfig, 'esc_estimators', 'estimator.yaml', 'estimator')
+
+
+def closed_loop(scenario, corrupt=None):
+    """Truth and pipeline outputs; ``corrupt(sample)`` changes only what the ESC sees."""
+    plant = make_plant(scenario)
+    pipeline = EscPipeline.from_config(plant.model.vehicle, 'proposed')
+    truths, outs = [], []
+    while True:
+        sample, truth = plant.sample()
+        truths.append(truth)
+        if plant.done:
+            return truths, outs, pipeline
+        out = pipeline.step(corrupt(sample) if corrupt else sample)
+        outs.append(out)
+        plant.advance(None if out.brakes.safe_state else out.brakes.pressure)
+
+
+def window(t0, t1, **change):
+    def corrupt(s):
+        if not t0 <= s.time < t1:
+            return s
+        return replace(s, **{k: f(s) for k, f in change.items()})
+    return corrupt
+
+
+def test_fault_free_high_mu_run_flags_nothing():
+    _, outs, pipeline = closed_loop(HIGH)
+    assert all(o.state.status == StateStatus.OK and o.state.sensor_faults == 0 for o in outs)
+    assert pipeline.estimator.monitor.fault_memory() == []
+
+
+def test_wheel_speed_minus_1e9_is_range_fault_substituted_and_never_acted_on():
+    truths, outs, pipeline = closed_loop(HIGH, window(4.5, 4.9, wheel_speed=lambda s: np.array(
+        [s.wheel_speed[0], -1e9, s.wheel_speed[2], s.wheel_speed[3]])))
+    hit = [o for o in outs if 4.5 <= o.state.time < 4.9]
+    assert all(o.state.sensor_faults & BIT['wheel_speed[1]'] for o in hit)
+    assert all('wheel_speed[1] (range)' in o.state.status_reason for o in hit)
+    for o in outs:
+        assert np.all(np.isfinite(o.brakes.pressure)) and abs(o.state.vx) < 40.0
+        assert np.all(o.brakes.pressure >= 0.0) and np.all(o.brakes.pressure <= 1.8e7)
+    # no slip-limiter release caused by the fault: the wheel keeps at least the driver's
+    assert all(o.brakes.pressure[1] >= o.brakes.driver_pressure - 1.0 for o in hit)
+    assert max(abs(math.degrees(t.beta)) for t in truths) < 4.1
+    codes = {r['code'] for r in pipeline.estimator.monitor.fault_memory()}
+    assert codes == {'wheel_speed[1]:range'}
+
+
+def test_yaw_rate_1e6_for_0_2_s_leaves_no_trace():
+    _, clean, _ = closed_loop(HIGH)
+    truths, outs, _ = closed_loop(HIGH, window(2.0, 2.2, yaw_rate=lambda s: 1e6))
+    vx_err = [abs(o.state.vx - c.state.vx) / c.state.vx for o, c in zip(outs, clean, strict=True)]
+    assert max(vx_err) < 0.01
+    assert max(abs(math.degrees(t.beta)) for t in truths) < 3.59 + 0.5
+    after = [o for o in outs if o.state.time >= 2.2 + CFG.dequalification_s + 0.02]
+    assert all(o.state.sensor_faults == 0 for o in after)
+
+
+def test_frozen_yaw_rate_is_caught_by_the_cross_check():
+    frozen = {}
+
+    def corrupt(s):
+        if 1.0 <= s.time < 2.0:
+            frozen.setdefault('r', s.yaw_rate)
+            return replace(s, yaw_rate=frozen['r'])
+        return s
+    _, outs, pipeline = closed_loop(HIGH, corrupt)
+    codes = {r['code'] for r in pipeline.estimator.monitor.fault_memory()}
+    assert 'yaw_rate:cross_check' in codes
+    flagged = [o.state.time for o in outs if o.state.sensor_faults & BIT['yaw_rate']]
+    assert flagged and flagged[0] < 2.0 and flagged[-1] < 2.0 + CFG.dequalification_s + 0.1
+
+
+def test_a_fault_that_keeps_coming_back_latches_and_is_in_the_fault_memory():
+    def corrupt(s):
+        return replace(s, yaw_rate=math.nan) if s.step in (20, 60, 100) else s
+    _, outs, pipeline = closed_loop('moderate_lane_change', corrupt)
+    memory = pipeline.estimator.monitor.fault_memory()
+    assert memory == [{'code': 'yaw_rate:not_finite', 'first_s': 0.4, 'last_s': 2.0, 'count': 3}]
+    assert outs[-1].state.sensor_faults_latched == BIT['yaw_rate']
+    assert outs[-1].state.sensor_faults & BIT['yaw_rate']        # latched: still substituted
+    assert outs[99].state.sensor_faults_latched == 0 and outs[100].state.sensor_faults_latched
+    pipeline.estimator.monitor.reset()                           # the workshop clears it
+    assert pipeline.estimator.monitor.fault_memory() == []
+
+
+def test_held_channel_goes_passive_after_hold_max_and_recovers():
+    _, outs, _ = closed_loop('moderate_lane_change',
+                             window(1.0, 2.6, steering_wheel_angle=lambda s: math.nan))
+    status = {round(o.state.time, 2): o.state.status for o in outs}
+    assert status[1.5] == StateStatus.DEGRADED                     # held
+    assert status[2.5] == StateStatus.INVALID                      # held too long: passive
+    assert all(o.brakes.safe_state for o in outs if o.state.status == StateStatus.INVALID)
+    # believed again after dequalification_s, then the restarted observer converges
+    ok_at = round(2.6 + CFG.dequalification_s + CFG.convergence_s + 0.04, 2)
+    assert status[ok_at] == StateStatus.OK
+    assert all(s == StateStatus.OK for t, s in status.items() if t >= ok_at)
+
+
+def test_restarted_estimator_is_never_ok_while_beta_is_off_by_a_degree():
+    """A fresh estimator joins mid-manoeuvre (as a restarted node does): it starts from
+    the tire-model observer, is DEGRADED until converged, and within 0.5 s the error is
+    below 1 deg when the axles are below 0.7 utilisation."""
+    vehicle = load_vehicle('d_class_sedan')
+    _, outs, _ = closed_loop('moderate_lane_change')
+    truths, _, _ = closed_loop('moderate_lane_change')
+    for start in (80, 120, 160):
+        est = VehicleStateEstimator(vehicle, CFG)
+        plant = make_plant('moderate_lane_change')
+        samples = []
+        while not plant.done:
+            s, _ = plant.sample()
+            samples.append(s)
+            plant.advance(outs[len(samples) - 1].brakes.pressure)
+        for k in range(start, start + 40):
+            state = est.update(samples[k], outs[k].tires)
+            err = abs(math.degrees(state.beta - truths[k].beta))
+            if state.status == StateStatus.OK:
+                assert err <= 1.0, (start, k)
+            if k >= start + 25:
+                assert err <= 1.0 and state.status == StateStatus.OK, (start, k, err)
