@@ -11,16 +11,47 @@ from pathlib import Path
 import typing
 from typing import Any, TypeVar
 
-from esc_common.validation import ConfigError, Fields, load_yaml
+from esc_common.validation import ConfigError, Fields, field_name, load_yaml
 
 T = TypeVar('T')
 
 
 def spec(description: str, low: float = -math.inf, high: float = math.inf,
-         choices: tuple[str, ...] | None = None) -> Any:
-    """A config field with its description and allowed range / choices."""
+         choices: tuple[str, ...] | None = None, ordered: bool = False,
+         below: str | None = None, strictly: bool = False) -> Any:
+    """A config field with its description and allowed range / choices.
+
+    ``ordered``: a list field that is a ``[low, high]`` pair (two values, low <= high).
+    ``below``: the name of the field this one must not exceed (the low end of a pair of
+    scalars, e.g. a hysteresis' off threshold); ``strictly``: must stay below it.
+    """
     return dataclasses.field(metadata={'description': description, 'low': low, 'high': high,
-                                       'choices': choices})
+                                       'choices': choices, 'ordered': ordered, 'below': below,
+                                       'strictly': strictly})
+
+
+def constraint_text(meta: Mapping[str, Any]) -> str:
+    """The pair rule of a field's ``spec`` in words ('' if it has none)."""
+    if meta.get('ordered'):
+        return '[low, high] with low <= high'
+    if meta.get('below'):
+        return f'{"<" if meta.get("strictly") else "<="} {meta["below"]}'
+    return ''
+
+
+def check_pairs(cls: type, values: Mapping[str, Any], where: str) -> None:
+    """Refuse an inverted ``ordered`` pair or a field above its ``below`` partner."""
+    for f in dataclasses.fields(cls):
+        meta = f.metadata
+        value = values[f.name]
+        if meta.get('ordered') and (len(value) != 2 or value[0] > value[1]):
+            raise ConfigError(f'{field_name(where, f.name)}: {list(value)} is not a [low, high] pair '
+                              f'with low <= high; give two values, the lower first')
+        other = meta.get('below')
+        if other and (value >= values[other] if meta.get('strictly') else value > values[other]):
+            relation = 'below' if meta.get('strictly') else 'at most'
+            raise ConfigError(f'{field_name(where, f.name)}: {value} is not {relation} {other} '
+                              f'({values[other]}); lower {f.name} or raise {other}')
 
 
 def from_mapping(cls: type[T], data: Mapping[str, Any], where: str) -> T:
@@ -38,13 +69,14 @@ def from_mapping(cls: type[T], data: Mapping[str, Any], where: str) -> T:
         elif kind is int:
             number = fields.number(f.name, meta['low'], meta['high'])
             if number != int(number):
-                raise ConfigError(f'{where}.{f.name}: {number} must be a whole number')
+                raise ConfigError(f'{field_name(where, f.name)}: {number} must be a whole number')
             values[f.name] = int(number)
         elif kind in (list[float], tuple[float, ...]):
             values[f.name] = tuple(fields.numbers(f.name, low=meta['low'], high=meta['high']))
         else:
             values[f.name] = fields.number(f.name, meta['low'], meta['high'])
     fields.finish()
+    check_pairs(cls, values, where)
     return cls(**values)
 
 

@@ -11,6 +11,14 @@ class ConfigError(ValueError):
     """A configuration file or field is invalid; the message says which and what to do."""
 
 
+def field_name(where: str, key: str) -> str:
+    """``key`` as located in messages: ``where.key``, ``where key`` after a colon, or just
+    ``key`` when ``where`` is empty (a node's parameters: the node names itself)."""
+    if not where:
+        return key
+    return f'{where} {key}' if where.endswith(':') else f'{where}.{key}'
+
+
 def load_yaml(path: Path | str) -> dict[str, Any]:
     """Read a YAML mapping, refusing anything else with the file named."""
     path = Path(path)
@@ -40,7 +48,7 @@ class Fields:
         self._used: set[str] = set()
 
     def _name(self, key: str) -> str:
-        return f'{self._where}.{key}' if not self._where.endswith(':') else f'{self._where} {key}'
+        return field_name(self._where, key)
 
     def has(self, key: str) -> bool:
         return key in self._data
@@ -62,7 +70,7 @@ class Fields:
         too_low = value <= low if strict_low else value < low
         if not math.isfinite(value) or too_low or value > high:
             bound = f'({low}, {high}]' if strict_low else f'[{low}, {high}]'
-            raise ConfigError(f'{self._name(key)}: {value!r} is outside {bound}')
+            raise ConfigError(f'{self._name(key)}: {value!r} is outside {bound}; choose a value in it')
         return value
 
     def text(self, key: str, choices: tuple[str, ...] | None = None, default: Any = ...) -> str:
@@ -70,7 +78,7 @@ class Fields:
         if not isinstance(value, str):
             raise ConfigError(f'{self._name(key)}: must be a string, got {value!r}')
         if choices is not None and value not in choices:
-            raise ConfigError(f'{self._name(key)}: {value!r} is not one of {list(choices)}')
+            raise ConfigError(f'{self._name(key)}: {value!r} is not one of {list(choices)}; pick one')
         return value
 
     def flag(self, key: str, default: Any = ...) -> bool:
@@ -90,7 +98,8 @@ class Fields:
         for i, item in enumerate(value):
             if isinstance(item, bool) or not isinstance(item, (int, float)) \
                     or not math.isfinite(item) or not low <= item <= high:
-                raise ConfigError(f'{self._name(key)}[{i}]: {item!r} is not a number in [{low}, {high}]')
+                raise ConfigError(f'{self._name(key)}[{i}]: {item!r} is not a number in [{low}, {high}]; '
+                                  'choose one in it')
             out.append(float(item))
         return out
 
@@ -101,4 +110,5 @@ class Fields:
         """Refuse keys that were never read (typos, fields of another schema)."""
         unknown = sorted(set(self._data) - self._used)
         if unknown:
-            raise ConfigError(f'{self._where}: unknown field(s) {unknown}; check the spelling')
+            where = f'{self._where}: ' if self._where else ''
+            raise ConfigError(f'{where}unknown field(s) {unknown}; check the spelling')

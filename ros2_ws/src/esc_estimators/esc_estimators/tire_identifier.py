@@ -47,11 +47,12 @@ class IdentifierConfig:
     linear_ratio: float = spec('|F_y| / (C |tan alpha|) above which a sample is on the linear '
                                'part of the curve and teaches C', 0.0, 1.0)
     bent_ratio: float = spec('|F_y| / (C |tan alpha|) below which a sample is on the bent or '
-                             'sliding part and teaches mu (in between: neither)', 0.0, 1.0)
+                             'sliding part and teaches mu (in between: neither)', 0.0, 1.0,
+                             below='linear_ratio')
     min_speed: float = spec('no identification below this speed, m/s', 0.0, 50.0)
     stiffness_bounds: tuple[float, ...] = spec('C bounds as multiples of the prior [low, high]',
-                                               0.05, 20.0)
-    mu_bounds: tuple[float, ...] = spec('mu bounds [low, high]', 0.05, 2.0)
+                                               0.05, 20.0, ordered=True)
+    mu_bounds: tuple[float, ...] = spec('mu bounds [low, high]', 0.05, 2.0, ordered=True)
 
 
 class AxleIdentifier:

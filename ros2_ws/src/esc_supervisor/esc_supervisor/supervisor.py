@@ -51,11 +51,14 @@ class SupervisorConfig:
     saturation_threshold: float = spec('|F_y| / F_y,max at which an axle counts as saturated '
                                        '(understeer / oversteer case)', 0.0, 1.0)
     activation_utilisation: float = spec('axle utilisation that activates the ESC', 0.0, 1.5)
-    deactivation_utilisation: float = spec('utilisation below which it may deactivate', 0.0, 1.5)
+    deactivation_utilisation: float = spec('utilisation below which it may deactivate', 0.0, 1.5,
+                                           below='activation_utilisation')
     yaw_error_on: float = spec('|r - r_d| that activates, rad/s', 0.0, 2.0)
-    yaw_error_off: float = spec('|r - r_d| below which it may deactivate, rad/s', 0.0, 2.0)
+    yaw_error_off: float = spec('|r - r_d| below which it may deactivate, rad/s', 0.0, 2.0,
+                                below='yaw_error_on')
     beta_error_on: float = spec('|beta - beta_d| that activates, rad', 0.0, 1.0)
-    beta_error_off: float = spec('|beta - beta_d| below which it may deactivate, rad', 0.0, 1.0)
+    beta_error_off: float = spec('|beta - beta_d| below which it may deactivate, rad', 0.0, 1.0,
+                                 below='beta_error_on')
     hold_time: float = spec('time below all off thresholds before deactivating, s', 0.0, 10.0)
     min_speed: float = spec('no intervention below this v_x, m/s', 0.0, 50.0)
     max_moment: float = spec('output saturation |M_z|, N m', 0.0, 1e5)

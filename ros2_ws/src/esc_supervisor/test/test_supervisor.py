@@ -125,8 +125,11 @@ def test_off_variant_never_intervenes():
 
 
 def test_bad_config_is_refused():
-    with pytest.raises(ValueError, match='off thresholds'):
-        Supervisor(VEHICLE, config(yaw_error_off=0.5))
+    from dataclasses import replace
+    with pytest.raises(ValueError, match=r'yaw_error_off: 0.5 is not at most yaw_error_on \(0.1\)'):
+        config(yaw_error_off=0.5)
+    with pytest.raises(ValueError, match='off thresholds'):      # built without from_mapping
+        Supervisor(VEHICLE, replace(config(), yaw_error_off=0.5))
     from esc_common.validation import ConfigError
     with pytest.raises(ConfigError, match="variant: 'fancy' is not one of"):
         config(variant='fancy')
