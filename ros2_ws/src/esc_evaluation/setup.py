@@ -20,5 +20,6 @@ setup(
     entry_points={'console_scripts': [
         'reproduce_paper = esc_evaluation.paper:main',
         'fmvss126 = esc_evaluation.fmvss:main',
+        'fault_table = esc_evaluation.fault_suite:main',
     ]},
 )

@@ -24,6 +24,15 @@ class SensorSample:
     yaw_rate: float
 
 
+SCALARS = ('steering_wheel_angle', 'engine_torque', 'master_cylinder_pressure', 'ax', 'ay',
+           'yaw_rate')
+#: every sensor signal the estimator monitors; its index is its bit in
+#: StateEstimate.sensor_faults (VehicleState.sensor_faults)
+SIGNALS = SCALARS + tuple(f'wheel_speed[{i}]' for i in range(4)) \
+    + tuple(f'brake_pressure[{i}]' for i in range(4))
+BIT = {name: 1 << i for i, name in enumerate(SIGNALS)}
+
+
 class StateStatus(IntEnum):
     OK = 0
     DEGRADED = 1

@@ -25,22 +25,27 @@ Every signal of a SensorSample is checked before the estimator believes it:
    2.5 m/s^2 when steady; a wheel speed off by 25 % when free; a_x off by 2.5 m/s^2 when
    two wheels roll free; any step change beyond the rate limits in one sample.
 3. **Debounce**: a channel that failed is *faulty* until it has been plausible again,
-   every check passing, for ``dequalification_s``. A channel that became faulty
+   every check passing, for ``dequalification_s``; after a cross-check fault that means
+   samples in which the cross-check ran (its references available) and agreed. A channel that became faulty
    ``latch_count`` times in a drive stays faulty (latched, telltale on) until reset.
 4. **Fault memory**: per fault code (``channel:check``) the first and last occurrence
    (sim time) and the count.
 
 What replaces a faulty channel (the estimator never uses a flagged value):
-- ``yaw_rate``: substituted by the free-rolling axle's wheel yaw rate, else by
-  (a_y - v_y') / v_x with the estimator's v_y rate;
+- ``yaw_rate``: substituted by the free-rolling axle's wheel yaw rate, else by a braked
+  axle's (slip-corrected), else by (a_y - v_y') / v_x with the estimator's v_y rate;
   passive (INVALID) if neither reference is available.
 - ``ay``: substituted by the tire-model lateral acceleration (estimator's own forces).
 - ``ax``: substituted by the derivative of the free wheels' speed, else held.
 - ``wheel_speed[i]``: substituted by the speed the wheel would have rolling free at the
   estimated v_x (no slip); excluded from the v_x correction.
 - ``brake_pressure[i]``: substituted by the master-cylinder pressure.
-- ``steering_wheel_angle``, ``engine_torque``, ``master_cylinder_pressure``: held at
-  the last plausible value for at most ``hold_max_s``, then passive (INVALID).
+- ``master_cylinder_pressure``: unknown (NaN; the driver's demand cannot be inferred from
+  wheel pressures the ESC modulates itself, and a held value hides a driver who brakes
+  harder): the state stays usable, the coordinator goes to its safe state, and the
+  plant's passive hydraulics apply the true master-cylinder pressure.
+- ``steering_wheel_angle``, ``engine_torque``: held at the last plausible value for at
+  most ``hold_max_s``, then passive (INVALID).
 """
 from dataclasses import dataclass, field
 import math
@@ -48,19 +53,14 @@ import math
 import numpy as np
 
 from esc_common.config import spec
-from esc_common.signals import SensorSample
+from esc_common.signals import BIT, SCALARS, SIGNALS, SensorSample
 from esc_common.vehicle import GRAVITY, VehicleParams
 
-SCALARS = ('steering_wheel_angle', 'engine_torque', 'master_cylinder_pressure', 'ax', 'ay',
-           'yaw_rate')
-#: every monitored signal; its index is its bit in VehicleState.sensor_faults
-SIGNALS = SCALARS + tuple(f'wheel_speed[{i}]' for i in range(4)) \
-    + tuple(f'brake_pressure[{i}]' for i in range(4))
-BIT = {name: 1 << i for i, name in enumerate(SIGNALS)}
-HELD = ('steering_wheel_angle', 'engine_torque', 'master_cylinder_pressure')
+HELD = ('steering_wheel_angle', 'engine_torque')
 MIN_CHECK_SPEED = 5.0     # m/s: below it the model cross-checks are not evaluated
 FREE_SLIP = 0.03          # a wheel is a speed reference only within 3 % of v_x
 FREE_TORQUE_SLIP = 0.005  # drive/brake torque that slips a wheel by 0.5 %: still "free"
+BRAKED_SLIP = 0.03        # a braked axle substitutes the yaw rate up to 3 % linear slip
 STEADY_S = 0.5            # s of small r_dot and a still hand wheel: quasi-steady
 STEADY_STEER_RATE = 0.5   # rad/s of hand wheel below which it counts as held still
 
@@ -152,6 +152,8 @@ class SensorMonitor:
         self._wheel_acc = 0.0
         self._rolling: tuple[int, ...] = ()
         self._steady_since: float | None = None
+        self._fz = np.asarray(vehicle.static_loads(), dtype=float)
+        self._mu = vehicle.mu_prior
         self._steer_gradient = vehicle.mass * (
             vehicle.lr / vehicle.cornering_stiffness_front
             - vehicle.lf / vehicle.cornering_stiffness_rear) / vehicle.wheelbase
@@ -167,16 +169,20 @@ class SensorMonitor:
 
     # ---- per step ------------------------------------------------------------------------
     def check(self, s: SensorSample, vx: float | None, yaw_acceleration: float,
-              model_ay: float | None, mu: float, vy_rate: float = 0.0) -> MonitorResult:
+              model_ay: float | None, mu: float, vy_rate: float = 0.0,
+              fz: np.ndarray | None = None) -> MonitorResult:
         """Check sample ``s`` given the estimator's previous v_x, r_dot, its tire-model
-        a_y (None before the first step), the identified mu and its v_y rate; return the
-        believed sample."""
+        a_y (None before the first step), the identified mu, its v_y rate and wheel loads
+        (None: static); return the believed sample."""
+        self._fz = np.asarray(self.v.static_loads() if fz is None else fz, dtype=float)
+        self._mu = mu
         values = self._values(s)
         failures = {name: self._signal_check(name, x, s.time) for name, x in values.items()}
+        confirmed: set[str] = set()
         if vx is not None and vx > MIN_CHECK_SPEED:
-            self._cross_checks(s, values, failures, vx, yaw_acceleration, mu)
+            confirmed = self._cross_checks(s, values, failures, vx, yaw_acceleration, mu)
         for name, reason in failures.items():
-            self._debounce(name, reason, values[name], s.time)
+            self._debounce(name, reason, values[name], s.time, name in confirmed)
         return self._substitute(s, values, vx, model_ay, vy_rate)
 
     @staticmethod
@@ -201,33 +207,45 @@ class SensorMonitor:
         return ''
 
     def _cross_checks(self, s: SensorSample, values: dict[str, float], failures: dict[str, str],
-                      vx: float, rdot: float, mu: float) -> None:
+                      vx: float, rdot: float, mu: float) -> set[str]:
+        """Model cross-checks; a channel failing one for qualification_s gets it as its
+        failure. Returns the channels a cross-check confirmed in this sample. A channel is
+        tested whether or not it is flagged (so a flag can be confirmed or lifted); only
+        believed channels serve as references."""
         cfg, v = self.cfg, self.v
-        good = {n: not failures[n] and not self.signals[n].faulty for n in SIGNALS}
+        ref = {n: not failures[n] and not self.signals[n].faulty for n in SIGNALS}
         r = values['yaw_rate']
         ay = values['ay']                    # (its roll term is small against the tolerance)
-        r_wheel = self._wheel_yaw_rate(s, values, good)
+        r_wheel = self._wheel_yaw_rate(s, values, ref)
         tol = cfg.yaw_rate_tolerance + cfg.yaw_rate_tolerance_rel * abs(r)
-        steady = self._steady(s, values, good, rdot)
+        steady = self._steady(s, values, ref, rdot)
         suspects: dict[str, str] = {}
-        if r_wheel is not None and good['yaw_rate']:
+        confirmed: set[str] = set()
+
+        def test(name: str, fails: bool) -> None:
+            if fails:
+                suspects[name] = 'cross_check'
+            else:
+                confirmed.add(name)
+        if r_wheel is not None and not failures['yaw_rate']:
             off_wheel = abs(r - r_wheel)
-            if not good['ay']:
-                if off_wheel >= 2.0 * tol:
-                    suspects['yaw_rate'] = 'cross_check'
-            elif off_wheel >= tol and abs(r - ay / vx) >= tol and (
-                    abs(r_wheel - ay / vx) < tol or abs(r - ay / vx) >= 2.0 * tol):
-                suspects['yaw_rate'] = 'cross_check'
-            elif off_wheel < 0.5 * tol and steady and abs(ay - r * vx) > cfg.lateral_tolerance \
-                    and abs(ay - r_wheel * vx) > cfg.lateral_tolerance:
-                suspects['ay'] = 'cross_check'
-            elif off_wheel < tol and steady and good['steering_wheel_angle'] \
-                    and abs(ay) < 0.4 * mu * GRAVITY:
-                delta = values['steering_wheel_angle'] / v.steering_ratio
-                r_model = vx * delta / (v.wheelbase + self._steer_gradient * vx * vx)
-                if abs(r - r_model) > tol + cfg.yaw_rate_tolerance:
-                    suspects['steering_wheel_angle'] = 'cross_check'
-        self._wheel_checks(s, values, good, vx, suspects)
+            if not ref['ay']:
+                test('yaw_rate', off_wheel >= 2.0 * tol)
+            else:
+                off_ay = abs(r - ay / vx)
+                test('yaw_rate', off_wheel >= tol and off_ay >= tol and (
+                    abs(r_wheel - ay / vx) < tol or off_ay >= 2.0 * tol))
+        if r_wheel is not None and ref['yaw_rate'] and steady and not failures['ay'] \
+                and abs(r - r_wheel) < 0.5 * tol:
+            test('ay', abs(ay - r * vx) > cfg.lateral_tolerance
+                 and abs(ay - r_wheel * vx) > cfg.lateral_tolerance)
+        if r_wheel is not None and ref['yaw_rate'] and ref['ay'] and steady \
+                and not failures['steering_wheel_angle'] and abs(r - r_wheel) < tol \
+                and abs(ay) < 0.4 * mu * GRAVITY:
+            delta = values['steering_wheel_angle'] / v.steering_ratio
+            r_model = vx * delta / (v.wheelbase + self._steer_gradient * vx * vx)
+            test('steering_wheel_angle', abs(r - r_model) > tol + cfg.yaw_rate_tolerance)
+        self._wheel_checks(s, values, failures, ref, vx, test)
         for name in SIGNALS:
             sig = self.signals[name]
             if name in suspects:
@@ -237,6 +255,7 @@ class SensorMonitor:
                     failures[name] = suspects[name]
             else:
                 sig.suspect_since = None
+        return confirmed
 
     def _steady(self, s: SensorSample, values: dict[str, float], good: dict[str, bool],
                 rdot: float) -> bool:
@@ -252,11 +271,13 @@ class SensorMonitor:
             self._steady_since = None
         return self._steady_since is not None and s.time - self._steady_since >= STEADY_S - 1e-9
 
-    def _wheel_torques(self, s: SensorSample) -> np.ndarray:
+    def _wheel_torques(self, s: SensorSample, signed: bool = False) -> np.ndarray:
+        """N m at each wheel: drive plus brake (signed: drive positive, brake negative)."""
         v = self.v
-        drive = abs(s.engine_torque) * v.overall_ratio * v.driveline_efficiency
-        return np.array([drive * v.drive_share[i] + v.brake_gains[i] * max(s.brake_pressure[i], 0.0)
-                         for i in range(4)])
+        drive = s.engine_torque * v.overall_ratio * v.driveline_efficiency
+        brake = np.array(v.brake_gains) * np.maximum(np.asarray(s.brake_pressure, float), 0.0)
+        share = np.asarray(v.drive_share)
+        return drive * share - brake if signed else np.abs(drive) * share + brake
 
     def _free_wheels(self, s: SensorSample, good: dict[str, bool]) -> list[bool]:
         """Wheels whose drive and brake torque leave them within FREE_TORQUE_SLIP of pure
@@ -267,51 +288,67 @@ class SensorMonitor:
                 for i in range(4)]
 
     def _wheel_yaw_rate(self, s: SensorSample, values: dict[str, float],
-                        good: dict[str, bool]) -> float | None:
-        """r from the wheel-speed difference of a free-rolling axle (rear preferred):
-        v_right - v_left = r x track (x cos(delta) in front)."""
+                        good: dict[str, bool], braked: bool = False) -> float | None:
+        """r from the wheel-speed difference of an axle: v_right - v_left = r x track
+        (x cos(delta) in front), each wheel's speed corrected by its linear-tire slip
+        kappa = T / (R C_x F_z / F_z,static). The axle with less slip is used if both its
+        wheels are in the linear range (|T| / R < mu F_z / 2) and within FREE_TORQUE_SLIP of
+        rolling (for a check), or BRAKED_SLIP (``braked``: for a substitute)."""
         v, rw = self.v, self.v.wheel_radius
-        free = self._free_wheels(s, good)
-        for left, right, track in ((2, 3, v.track_rear), (0, 1, v.track_front)):
-            if not (free[left] and free[right]):
+        # C_x grows with the load (brush model): scale the file's value by F_z / static F_z
+        load = np.maximum(self._fz, 1.0) / np.asarray(v.static_loads())
+        torque = self._wheel_torques(s, signed=True)
+        kappa = torque / (v.longitudinal_stiffness * rw * load)
+        linear = np.abs(torque) / rw < 0.5 * self._mu * np.maximum(self._fz, 0.0)
+        limit = BRAKED_SLIP if braked else FREE_TORQUE_SLIP
+        axles = sorted(((2, 3, v.track_rear), (0, 1, v.track_front)),
+                       key=lambda a: max(abs(kappa[a[0]]), abs(kappa[a[1]])))
+        for left, right, track in axles:
+            if not all(good[f'{c}[{i}]'] for c in ('wheel_speed', 'brake_pressure')
+                       for i in (left, right)) or max(abs(kappa[left]), abs(kappa[right])) > limit \
+                    or not (linear[left] and linear[right]):
                 continue
             if left == 0:
                 if not good['steering_wheel_angle']:
                     continue
                 track *= math.cos(values['steering_wheel_angle'] / v.steering_ratio)
-            return (values[f'wheel_speed[{right}]'] - values[f'wheel_speed[{left}]']) * rw / track
+            centre = [values[f'wheel_speed[{i}]'] * rw / (1.0 + kappa[i]) for i in (left, right)]
+            return (centre[1] - centre[0]) / track
         return None
 
-    def _wheel_checks(self, s: SensorSample, values: dict[str, float], good: dict[str, bool],
-                      vx: float, suspects: dict[str, str]) -> None:
+    def _wheel_checks(self, s: SensorSample, values: dict[str, float], failures: dict[str, str],
+                      ref: dict[str, bool], vx: float, test) -> None:
         cfg, rw = self.cfg, self.v.wheel_radius
         speeds = np.array([values[f'wheel_speed[{i}]'] for i in range(4)]) * rw
-        free = self._free_wheels(s, {**good, **{f'wheel_speed[{i}]': True for i in range(4)}})
+        free = self._free_wheels(s, {**ref, **{f'wheel_speed[{i}]': True for i in range(4)}})
         for i in range(4):
-            others = np.delete(speeds, i)
-            ref = float(np.median(others))
-            agree = np.ptp(others) < cfg.wheel_tolerance * max(abs(ref), 1.0)
-            if free[i] and agree and abs(speeds[i] - ref) > cfg.wheel_tolerance * max(abs(ref), 1.0):
-                suspects[f'wheel_speed[{i}]'] = 'cross_check'
-        rolling = tuple(i for i in range(4) if free[i] and good[f'wheel_speed[{i}]']
+            others = [speeds[j] for j in range(4) if j != i and ref[f'wheel_speed[{j}]']]
+            if len(others) < 3 or failures[f'wheel_speed[{i}]'] or not free[i]:
+                continue
+            centre = float(np.median(others))
+            scale = cfg.wheel_tolerance * max(abs(centre), 1.0)
+            if np.ptp(others) < scale:
+                test(f'wheel_speed[{i}]', abs(speeds[i] - centre) > scale)
+        rolling = tuple(i for i in range(4) if free[i] and ref[f'wheel_speed[{i}]']
                         and abs(speeds[i] - vx) < max(FREE_SLIP * vx, 0.3))
         if rolling != self._rolling:
             self._rolling, self._wheel_ref_speed = rolling, None
         if len(rolling) >= 2:
             mean = float(np.mean(speeds[list(rolling)]))
             if self._wheel_ref_speed is None:
-                self._wheel_acc = values['ax'] if good['ax'] else 0.0
+                self._wheel_acc = values['ax'] if ref['ax'] else 0.0
             else:
                 raw = (mean - self._wheel_ref_speed) / cfg.period
                 self._wheel_acc += 0.2 * (raw - self._wheel_acc)
-                if good['ax'] and abs(values['ax'] - self._wheel_acc) > cfg.longitudinal_tolerance \
-                        and abs(s.yaw_rate) * vx < 0.3 * GRAVITY:
-                    suspects['ax'] = 'cross_check'
+                if not failures['ax'] and abs(s.yaw_rate) * vx < 0.3 * GRAVITY:
+                    test('ax', abs(values['ax'] - self._wheel_acc) > cfg.longitudinal_tolerance)
             self._wheel_ref_speed = mean
         else:
             self._wheel_ref_speed = None
 
-    def _debounce(self, name: str, reason: str, x: float, t: float) -> None:
+    def _debounce(self, name: str, reason: str, x: float, t: float, confirmed: bool) -> None:
+        """Flag on a failure; lift the flag after dequalification_s of plausible samples,
+        which for a cross-check fault means samples its cross-check confirmed."""
         sig = self.signals[name]
         if reason:
             code = f'{name}:{reason}'
@@ -329,6 +366,9 @@ class SensorMonitor:
             sig.faulty, sig.reason, sig.plausible_since = True, reason, None
             return
         if sig.faulty and not sig.latched:
+            if sig.reason == 'cross_check' and not confirmed:
+                sig.plausible_since = None
+                return
             if sig.plausible_since is None:
                 sig.plausible_since = t
             if t - sig.plausible_since >= self.cfg.dequalification_s - 1e-9:
@@ -352,6 +392,8 @@ class SensorMonitor:
             return MonitorResult(s, 0, latched)
         out = dict(values)
         good = {n: not self.signals[n].faulty for n in SIGNALS}
+        if not good['master_cylinder_pressure']:
+            out['master_cylinder_pressure'] = math.nan     # unknown: the coordinator is passive
         for name in HELD:
             if good[name]:
                 continue
@@ -370,7 +412,7 @@ class SensorMonitor:
                     continue
                 out[f'wheel_speed[{i}]'] = vx / self.v.wheel_radius
         if not good['yaw_rate']:
-            r_wheel = self._wheel_yaw_rate(s, out, good)
+            r_wheel = self._wheel_yaw_rate(s, out, good, braked=True)
             if r_wheel is not None:
                 out['yaw_rate'] = r_wheel
             elif good['ay'] and vx is not None and vx > MIN_CHECK_SPEED:

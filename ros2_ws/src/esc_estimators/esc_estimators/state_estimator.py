@@ -24,8 +24,10 @@ substitute the state is INVALID (the ESC is passive) until the channel is plausi
 again. The states are bounded: a v_x outside [0, top wheel speed] or a v_y beyond
 45 deg of side slip (or non-finite) is re-initialised from the wheels and the tire model.
 
-Convergence: after (re)initialisation v_y starts from the tire-model observer when the
-least-utilised axle is below saturation (else 0), and the state is DEGRADED until that
+Convergence: after (re)initialisation (start, bounds, or an a_y or yaw rate newly flagged
+by a cross-check, whose bad values the kinematic observer integrated until the flag) v_y starts from the
+tire-model observer when the least-utilised axle is below saturation (else it keeps its
+value, 0 at a start), and the state is DEGRADED until that
 observer has been trusted for ``convergence_s`` (the sum of its weight x dt), i.e.
 about one time constant 1 / lateral_gain of the correction at full weight; a start while
 driving straight (|a_y| < 0.3 m/s^2, |r| < 0.01 rad/s) knows v_y = 0 and is OK at once.
@@ -37,15 +39,16 @@ import numpy as np
 
 from esc_common import brush_tire
 from esc_common.config import spec
-from esc_common.signals import SensorSample, StateEstimate, StateStatus, TireEstimate
+from esc_common.signals import BIT, SIGNALS, SensorSample, StateEstimate, StateStatus, TireEstimate
 from esc_common.vehicle import GRAVITY, VehicleParams
 from esc_common.vehicle_geometry import moment_arms, positions, steer_angles, wheel_velocities
 from esc_estimators.filters import FilteredDerivative
-from esc_estimators.sensor_monitor import SIGNALS, MonitorConfig, MonitorResult, SensorMonitor
+from esc_estimators.sensor_monitor import MonitorConfig, MonitorResult, SensorMonitor
 
 V_MIN = 0.5   # m/s, smallest speed used as a slip denominator
 BETA_BOUND = math.radians(45.0)   # |beta| beyond this is not a state the estimator keeps
 STRAIGHT_AY, STRAIGHT_YAW_RATE = 0.3, 0.01   # m/s^2, rad/s: driving straight, v_y = 0
+LATERAL_INPUTS = BIT['ay'] | BIT['yaw_rate']   # a new fault of these re-initialises v_y
 
 
 @dataclass(frozen=True)
@@ -97,6 +100,8 @@ class VehicleStateEstimator:
         self._model_ay: float | None = None
         self._rdot = 0.0
         self._vy_rate = 0.0
+        self._fz: np.ndarray | None = None
+        self._faulty = 0
         self.last_monitor: MonitorResult | None = None
 
     @staticmethod
@@ -133,12 +138,17 @@ class VehicleStateEstimator:
     def update(self, raw: SensorSample, tires: TireEstimate) -> StateEstimate:
         v, cfg, dt = self.v, self.cfg, self.cfg.period
         checked = self.monitor.check(raw, self.vx, self._rdot, self._model_ay, tires.mu,
-                                     self._vy_rate)
+                                     self._vy_rate, self._fz)
         self.last_monitor = checked
         if checked.passive:
             self.reset()
             return self._invalid(raw, f'sensor fault, passive: {checked.passive}', checked)
         s = checked.sample
+        new = checked.faulty & ~self._faulty & LATERAL_INPUTS
+        if new and any(checked.reasons.get(n, '').startswith('cross_check')
+                       for n in ('ay', 'yaw_rate') if new & BIT[n]):
+            self._restart_lateral()     # v_y integrated the bad value until the cross-check flagged it
+        self._faulty = checked.faulty
 
         delta = s.steering_wheel_angle / v.steering_ratio
         r = s.yaw_rate
@@ -165,18 +175,20 @@ class VehicleStateEstimator:
         fy_front, fy_rear = self._axle_lateral_forces(ay, rdot, delta, fx, fz)
 
         # longitudinal speed
-        vx = self._update_speed(s, ax, r, delta, fx)
+        believed = np.array([not checked.faulty & BIT[f'wheel_speed[{i}]'] for i in range(4)])
+        vx = self._update_speed(s, ax, r, delta, fx, believed)
         notes = []
         if not (math.isfinite(vx) and -1.0 <= vx <= self._vx_max):
             notes.append(f'v_x {vx:.3g} m/s out of bounds: re-initialised from the wheels')
             self.vx = None
-            vx = self._update_speed(s, ax, r, delta, fx)
+            vx = self._update_speed(s, ax, r, delta, fx, believed)
             self._restart_lateral()
 
         # lateral speed: kinematic prediction + tire-model correction
         vy_model, weight = self._model_lateral_speed(vx, r, delta, fy_front, fy_rear, fz, fx, tires)
         if self._init_vy:
-            self.vy = vy_model if weight > 0.0 else 0.0
+            if weight > 0.0:
+                self.vy = vy_model       # (else it keeps its value: 0 after a reset)
             self._init_vy = False
             if abs(ay) < STRAIGHT_AY and abs(r) < STRAIGHT_YAW_RATE:
                 self.vy, self._trust = 0.0, cfg.convergence_s    # straight ahead: v_y = 0 is known
@@ -210,6 +222,7 @@ class VehicleStateEstimator:
         slip_angle = np.arctan2(-vcy, ref)
         self._rdot = rdot
         self._vy_rate = vx * beta_dot
+        self._fz = fz
         self._model_ay = self._tire_model_ay(delta, fx, fz, slip_ratio, slip_angle, tires)
         return StateEstimate(
             step=s.step, time=s.time, status=status, status_reason=reason, vx=vx, vy=self.vy,
@@ -259,23 +272,26 @@ class VehicleStateEstimator:
         vyi = self.vy + r * self.x
         return (s.wheel_speed * self.v.wheel_radius - vyi * np.sin(d)) / np.cos(d) + r * self.y
 
-    def _update_speed(self, s: SensorSample, ax: float, r: float, delta: float, fx: np.ndarray) -> float:
+    def _update_speed(self, s: SensorSample, ax: float, r: float, delta: float, fx: np.ndarray,
+                      believed: np.ndarray) -> float:
+        """v_x from a_x integration corrected by the believed wheels (a substituted wheel
+        speed is not evidence)."""
         cfg, dt = self.cfg, self.cfg.period
         wheel_vx = self._wheel_speed_estimates(s, r, delta)
         if self.vx is None:
-            self.vx = float(np.median(wheel_vx))
+            self.vx = float(np.median(wheel_vx[believed] if believed.any() else wheel_vx))
             return self.vx
         predicted = self.vx + dt * (ax + r * self.vy)
         slip = (wheel_vx - predicted) / max(abs(predicted), V_MIN)
         driven = self.drive_share > 0.0
         torque_free = ~driven | (abs(s.engine_torque) * self.v.overall_ratio < 100.0)
         free = (s.brake_pressure < cfg.free_wheel_pressure) & torque_free \
-            & (np.abs(slip) < cfg.free_wheel_slip)
+            & (np.abs(slip) < cfg.free_wheel_slip) & believed
         if np.any(free):
             target = float(np.mean(wheel_vx[free]))
             gain = cfg.speed_gain_free
         else:
-            target = max(float(np.max(wheel_vx)), predicted)
+            target = max(float(np.max(wheel_vx[believed])), predicted) if believed.any() else predicted
             gain = cfg.speed_gain_braked
         self.vx = predicted + min(gain * dt, 1.0) * (target - predicted)
         return self.vx

@@ -7,9 +7,8 @@ import numpy as np
 
 from esc_bringup.pipeline import EscPipeline
 from esc_common.config import load_config
-from esc_common.signals import StateStatus
+from esc_common.signals import BIT, StateStatus
 from esc_common.vehicle import load_vehicle
-from esc_estimators.sensor_monitor import BIT
 from esc_estimators.state_estimator import EstimatorConfig, VehicleStateEstimator
 from esc_plant_sim.offline import make_plant
 

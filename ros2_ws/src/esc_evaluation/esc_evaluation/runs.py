@@ -32,18 +32,21 @@ def write_offline_bag(scenario: str, variant: str | None, overrides: dict, path:
                       vehicle: str | None = None) -> Path:
     """Offline closed loop written as a bag with the bus's topics and message bytes."""
     run = run_closed_loop(scenario, variant, vehicle, scenario_overrides=overrides)
+    # by step: a sample whose counter the ESC rejected has no outputs, as on the bus
+    outputs = {int(o.state.step): o for o in run.outputs}
+    following = dict(zip(outputs, list(outputs.values())[1:], strict=False))
 
     def esc_messages(k: int, when) -> list:
-        if not variant or k >= len(run.outputs):
+        out = outputs.get(k) if variant else None
+        if out is None:
             return []
-        out = run.outputs[k]
         cmd, dbg = command_to_msgs(out.command, when, 0.0)
         messages = [(topics.VEHICLE_STATE, state_to_msg(out.state, when)),
                     (topics.YAW_MOMENT, cmd), (topics.SUPERVISOR_DEBUG, dbg),
                     (topics.BRAKE_COMMAND, brakes_to_msg(out.brakes, when))]
-        if k + 1 < len(run.outputs):          # what the identifier said at step k
+        if k in following:                    # what the identifier said at step k
             messages.insert(1, (topics.TIRE_PARAMETERS,
-                                tires_to_msg(run.outputs[k + 1].tires, when)))
+                                tires_to_msg(following[k].tires, when)))
         return messages
     return write_recording(run.recording, path, extra_topics=ESC_TOPICS if variant else (),
                            extra=esc_messages,
