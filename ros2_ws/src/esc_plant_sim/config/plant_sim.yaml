@@ -22,8 +22,9 @@ plant_sim:
     noise_bias: [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]
     summary_path: ''
     timing_log: ''
-    fault_channel: ''
-    fault_steps: [0, -1]
+    # fault injection, added to the scenario's faults: (esc_plant_sim/faults.py), e.g.
+    # '[{channel: yaw_rate, kind: spike, magnitude: 1.0e+6, start_s: 1.0, end_s: 1.2}]'
+    faults: ''
 recorder:
   ros__parameters:
     output: ''

@@ -10,8 +10,11 @@ scenario and commands give bit-identical states.
 Contract per control step k: ``sample()`` returns the sensor sample and ground truth at
 t_k; ``advance(target)`` applies the brake target for step k (held over the period)
 and moves to t_{k+1}. ``advance(None)`` means no brake command: every wheel gets the
-driver's master-cylinder pressure.
+driver's master-cylinder pressure. ``deliveries(sensor)`` gives the samples of step k the
+ESC receives, in order: ``[sensor]``, unless faults (the scenario's and those passed to the
+plant) corrupt them; the truth is never faulted.
 """
+from collections.abc import Sequence
 from dataclasses import dataclass
 import math
 
@@ -21,6 +24,7 @@ from esc_common.signals import SensorSample
 from esc_common.vehicle import GRAVITY
 from esc_plant_sim import vehicle_dynamics as vd
 from esc_plant_sim.driver import DriverCommand, Pose
+from esc_plant_sim.faults import Fault, FaultInjector
 from esc_plant_sim.plant_model import PlantModel
 from esc_plant_sim.scenario import Scenario
 from esc_plant_sim.sensors import SensorModel, SensorNoise
@@ -64,10 +68,12 @@ class TruthSample:
 
 
 class Plant:
-    """Vehicle + driver + road of one scenario."""
+    """Vehicle + driver + road of one scenario; ``faults`` are applied after the
+    scenario's own, their noise seeded by the sensor noise's seed."""
 
     def __init__(self, model: PlantModel, scenario: Scenario, rate_hz: float = 1000.0,
-                 noise: SensorNoise | None = None, period: float = CONTROL_PERIOD) -> None:
+                 noise: SensorNoise | None = None, period: float = CONTROL_PERIOD,
+                 faults: Sequence[Fault] = ()) -> None:
         substeps = rate_hz * period
         if substeps < 1 or abs(substeps - round(substeps)) > 1e-9:
             raise ValueError(f'rate_hz {rate_hz} must be a whole multiple of 1/period ({1 / period} Hz)')
@@ -78,6 +84,8 @@ class Plant:
         self.dt = period / self.substeps
         self.driver = scenario.make_driver(model.vehicle)
         self.sensors = SensorModel(noise)
+        self.faults = (*scenario.faults, *faults)
+        self.injector = FaultInjector(self.faults, self.sensors.noise.seed) if self.faults else None
         self.step_index = 0
         self.invalid_targets = 0
         self.state = self._initial_state(scenario.initial_speed)
@@ -157,6 +165,11 @@ class Plant:
             master_cylinder_pressure=cmd.master_pressure, x=s[vd.X], y=s[vd.Y], yaw=s[vd.PSI],
             lateral_displacement=s[vd.Y], distance=s[vd.DISTANCE])
         return self.sensors.corrupt(sensor), truth
+
+    def deliveries(self, sensor: SensorSample) -> list[SensorSample]:
+        """The samples of this step the ESC receives, in order (``[sensor]`` without faults);
+        call once per step with the sensor sample of :meth:`sample`."""
+        return self.injector.deliveries(sensor) if self.injector else [sensor]
 
     def advance(self, brake_target: np.ndarray | None = None) -> None:
         """Apply the brake target of step k (Pa per wheel, held) and move to t_{k+1}.

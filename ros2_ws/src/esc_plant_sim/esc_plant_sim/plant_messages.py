@@ -15,8 +15,10 @@ def stamp(step: int, period_ns: int) -> Time:
 
 
 def sensor_message(s: SensorSample, period_ns: int) -> SensorData:
+    """The stamp is the sample's sim time; ``step`` its counter (a counter fault changes
+    only the counter)."""
     msg = SensorData()
-    msg.header.stamp = stamp(int(s.step), period_ns)
+    msg.header.stamp = stamp(round(s.time * NS_PER_S / period_ns), period_ns)
     msg.header.frame_id = 'base_link'
     msg.version = SensorData.VERSION
     msg.step = int(s.step)

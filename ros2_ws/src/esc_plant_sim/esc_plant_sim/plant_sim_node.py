@@ -6,11 +6,29 @@ lockstep: step k+1 starts once the brake command stamped for step k has arrived,
 realtime: a wall-clock timer at 50 Hz x ``time_scale`` applies the newest command; a
     command for step k-1 missing at tick k is a missed deadline, and one older than
     ``command_max_age_steps`` is dropped for the driver's pressures.
-In both, no brake command means every wheel gets the master-cylinder pressure.
+In both, no brake command means every wheel gets the master-cylinder pressure, and so
+does a command in the safe state (the ESC is passive: the true master-cylinder pressure,
+not the command's, which derives from possibly faulty sensors). A command counts for the
+step in its ``step`` field; the first one received for a step is used.
+
+Faults (parameter ``faults`` plus the scenario's ``faults:``, see ``faults.py``) change
+the sensor samples published, never the truth: each step publishes every delivered
+sample in order (none, two, one with a wrong counter, a late one).
+
+While waiting for peers at start the diagnostics say what is missing once a second
+(stamped sim time 0). At the end the plant waits until every reader acknowledged
+everything, with one deadline for all publishers (ACK_DEADLINE_S): a reader that died
+without unmatching (SIGKILL: DDS notices only after its 20 s lease) cannot hold the exit.
+Live readers acknowledge within about 0.1 s because the plant's writers send a heartbeat
+every 0.1 s (WRITER_PROFILE; Fast DDS's default is 3 s, and a reader acknowledges the
+last samples only in answer to a heartbeat).
 """
-from dataclasses import replace
+from collections.abc import Iterator
+import contextlib
 import json
+import os
 from pathlib import Path
+import tempfile
 import time
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
@@ -25,11 +43,22 @@ import yaml
 from esc_common import topics
 from esc_common.ros_node import StopFlag, declare, run_node, stack_qos
 from esc_interfaces.msg import BrakeCommand, PlantTruth, SensorData
+from esc_plant_sim.faults import check_within, describe, faults_from_text
 from esc_plant_sim.offline import make_plant
 from esc_plant_sim.plant_messages import sensor_message, stamp, truth_message
 from esc_plant_sim.sensors import CHANNELS, SensorNoise
 
 DIAGNOSTIC_EVERY = 50   # steps (1 s of sim time)
+HEARTBEAT_S = 1.0       # wall s between diagnostics while waiting for peers
+ACK_DEADLINE_S = 0.5    # wall s for all readers to acknowledge everything at the end
+#: Fast DDS default profile of this process's writers (ROS QoS still apply on top)
+WRITER_PROFILE = """<?xml version="1.0" encoding="UTF-8" ?>
+<dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles"><profiles>
+  <data_writer profile_name="plant_sim_writer" is_default_profile="true"><times>
+    <heartbeatPeriod><sec>0</sec><nanosec>100000000</nanosec></heartbeatPeriod>
+  </times></data_writer>
+</profiles></dds>
+"""
 
 
 class PlantSimNode(Node):
@@ -71,16 +100,12 @@ class PlantSimNode(Node):
         self.timing_log = declare(self, 'timing_log', '',
                                   'write per-step wall times (sensor published, brake command '
                                   'arrived) as CSV here at the end (benchmark)')
+        fault_text = declare(self, 'faults', '',
+                             'fault injection: YAML/JSON list of fault mappings added to the '
+                             "scenario's, e.g. '[{channel: yaw_rate, kind: dropout, start_s: 3.0, "
+                             "end_s: 3.5}]' (kinds and fields: esc_plant_sim/faults.py; '' = none)")
         self._published_at: dict[int, float] = {}
         self._command_at: dict[int, float] = {}
-        self.fault_channel = declare(self, 'fault_channel', '',
-                                     "fault injection: sensor channel to corrupt ('' = none), "
-                                     f'one of {list(CHANNELS)}')
-        self.fault_steps = declare(self, 'fault_steps', [0, -1],
-                                   'fault injection: first and last step published with NaN')
-        if self.fault_channel and self.fault_channel not in CHANNELS:
-            raise ValueError(f'parameter fault_channel: {self.fault_channel!r} is not one of '
-                             f'{list(CHANNELS)}')
         if self.mode not in ('lockstep', 'realtime'):
             raise ValueError(f"parameter mode: {self.mode!r} is not 'lockstep' or 'realtime'")
         for name, values in (('noise_std', std), ('noise_bias', bias)):
@@ -91,7 +116,9 @@ class PlantSimNode(Node):
         parsed = yaml.safe_load(overrides) if overrides else None
         if parsed is not None and not isinstance(parsed, dict):
             raise ValueError(f'parameter scenario_overrides: {overrides!r} is not a YAML mapping')
-        self.plant = make_plant(scenario, vehicle or None, rate, noise, parsed)
+        faults = faults_from_text(fault_text, 'parameter faults')
+        self.plant = make_plant(scenario, vehicle or None, rate, noise, parsed, faults)
+        check_within(faults, self.plant.scenario.duration, 'parameter faults')
         self.plant.warm_up()
         self.period_ns = int(round(self.plant.period * 1e9))
 
@@ -106,18 +133,22 @@ class PlantSimNode(Node):
         self.create_subscription(
             BrakeCommand, topics.BRAKE_COMMAND, self._on_command, qos,
             event_callbacks=SubscriptionEventCallbacks(matched=self._matched(topics.BRAKE_COMMAND)))
-        self._command: tuple[int, np.ndarray] | None = None
+        # step -> (pressure, safe_state) of the first command received for that step
+        self._commands: dict[int, tuple[np.ndarray, bool]] = {}
+        self._commands_seen = False
         self.published = {t: 0 for t in (topics.CLOCK, topics.SENSORS, topics.PLANT_TRUTH,
                                          topics.DIAGNOSTICS)}
         self.timeouts = 0
         self.deadline_misses = 0
         self.stale_fallbacks = 0
         self.rejected_commands = 0
+        self.safe_state_steps = 0
         self.overruns = 0
         self._step_time = 0.0
         self.get_logger().info(
             f'scenario {self.plant.scenario.name} ({self.plant.scenario.duration} s), vehicle '
-            f'{self.plant.model.vehicle.name}, {self.mode}, {rate:.0f} Hz internal')
+            f'{self.plant.model.vehicle.name}, {self.mode}, {rate:.0f} Hz internal'
+            + (f'; faults: {describe(self.plant.faults)}' if self.plant.faults else ''))
 
     def _matched(self, topic: str):
         self.matched[topic] = 0
@@ -137,52 +168,65 @@ class PlantSimNode(Node):
             self.get_logger().warn(f'brake command version {msg.version} != {BrakeCommand.VERSION}: '
                                    'rebuild esc_interfaces for every node', throttle_duration_sec=1.0)
             return
-        self._command = (msg.step, np.array(msg.pressure, dtype=float))
+        self._commands.setdefault(msg.step, (np.array(msg.pressure, dtype=float), bool(msg.safe_state)))
+        self._commands_seen = True
         if self.timing_log:
             self._command_at.setdefault(msg.step, time.time())
 
     def _command_for(self, step: int) -> np.ndarray | None:
-        if self._command is None:
+        """The brake target for ``step``: its command, in realtime else the newest one at
+        most ``command_max_age_steps`` old; None (the driver's pressure) without one or
+        in the safe state."""
+        entry = self._commands.get(step)
+        if entry is None and self.mode == 'realtime':
+            older = [s for s in self._commands if 0 < step - s <= self.max_age]
+            entry = self._commands[max(older)] if older else None
+        if entry is None:
+            self.stale_fallbacks += int(self._commands_seen)
             return None
-        cmd_step, pressure = self._command
-        if cmd_step == step:
-            return pressure
-        if self.mode == 'realtime' and 0 <= step - cmd_step <= self.max_age:
-            return pressure
-        self.stale_fallbacks += 1
-        return None
+        pressure, safe_state = entry
+        if safe_state:
+            self.safe_state_steps += 1
+            return None
+        return pressure
 
     # ---- outputs -------------------------------------------------------------------
     def _publish_sample(self) -> None:
         started = time.perf_counter()
         sensor, truth = self.plant.sample()
-        if self.fault_channel and self.fault_steps[0] <= sensor.step <= self.fault_steps[1]:
-            value = getattr(sensor, self.fault_channel)
-            sensor = replace(sensor, **{self.fault_channel: value * np.nan})
+        step = sensor.step
+        # a command answers the samples of its step published from now on: keep only older
+        # ones (realtime may use them), not one ahead from a faulty counter
+        self._commands = {s: c for s, c in self._commands.items() if step - self.max_age - 1 <= s < step}
         clock = Clock()
-        clock.clock = stamp(sensor.step, self.period_ns)
-        # the sensor sample first: it starts the control chain; clock and truth follow
-        self.sensor_pub.publish(sensor_message(sensor, self.period_ns))
+        clock.clock = stamp(step, self.period_ns)
+        # the sensor samples first: they start the control chain; clock and truth follow
+        for delivered in self.plant.deliveries(sensor):
+            self.sensor_pub.publish(sensor_message(delivered, self.period_ns))
+            self.published[topics.SENSORS] += 1
         if self.timing_log:
-            self._published_at[sensor.step] = time.time()
+            self._published_at[step] = time.time()
         self.clock_pub.publish(clock)
         self.truth_pub.publish(truth_message(truth, self.period_ns))
-        for topic in (topics.CLOCK, topics.SENSORS, topics.PLANT_TRUTH):
+        for topic in (topics.CLOCK, topics.PLANT_TRUTH):
             self.published[topic] += 1
-        if sensor.step % DIAGNOSTIC_EVERY == 0:
-            self._publish_diagnostics(clock.clock)
+        if step % DIAGNOSTIC_EVERY == 0:
+            problems = self.timeouts + self.deadline_misses + self.rejected_commands
+            self._publish_diagnostics(clock.clock, DiagnosticStatus.WARN if problems else DiagnosticStatus.OK,
+                                      'commands late or missing' if problems else 'running',
+                                      self._counters())
         self._step_time += time.perf_counter() - started
 
-    def _publish_diagnostics(self, when) -> None:
-        status = DiagnosticStatus(name='esc_plant_sim: plant_sim', hardware_id='plant')
-        problems = self.timeouts + self.deadline_misses + self.rejected_commands
-        status.level = DiagnosticStatus.WARN if problems else DiagnosticStatus.OK
-        status.message = 'running' if not problems else 'commands late or missing'
-        values = {'step': self.plant.step_index, 'lockstep_timeouts': self.timeouts,
-                  'deadline_misses': self.deadline_misses, 'stale_fallbacks': self.stale_fallbacks,
-            'realtime_overruns': self.overruns,
-                  'rejected_commands': self.rejected_commands,
-                  'invalid_brake_targets': self.plant.invalid_targets}
+    def _counters(self) -> dict[str, int]:
+        return {'step': self.plant.step_index, 'lockstep_timeouts': self.timeouts,
+                'deadline_misses': self.deadline_misses, 'stale_fallbacks': self.stale_fallbacks,
+                'realtime_overruns': self.overruns, 'rejected_commands': self.rejected_commands,
+                'safe_state_steps': self.safe_state_steps,
+                'invalid_brake_targets': self.plant.invalid_targets}
+
+    def _publish_diagnostics(self, when, level: bytes, message: str, values: dict) -> None:
+        status = DiagnosticStatus(name='esc_plant_sim: plant_sim', hardware_id='plant',
+                                  level=level, message=message)
         status.values = [KeyValue(key=k, value=str(v)) for k, v in values.items()]
         array = DiagnosticArray(status=[status])
         array.header.stamp = when
@@ -191,6 +235,9 @@ class PlantSimNode(Node):
 
     # ---- run -----------------------------------------------------------------------
     def _wait_for_peers(self, executor: SingleThreadedExecutor) -> bool:
+        """Wait until the needed readers (and the controller) are matched; meanwhile say
+        what is missing on /diagnostics once a second (when a reader of it is matched, so
+        the published count stays what the readers got)."""
         deadline = time.monotonic() + self.discovery_timeout
         need_controller = self.mode == 'lockstep' and self.wait_controller
         need = {topics.SENSORS: self.wait_subscribers}
@@ -198,9 +245,15 @@ class PlantSimNode(Node):
             need.update({t: 1 for t in (topics.CLOCK, topics.PLANT_TRUTH, topics.DIAGNOSTICS)})
         if need_controller:
             need[topics.BRAKE_COMMAND] = 1
+        heartbeat = time.monotonic() + HEARTBEAT_S
         while not self.stop.set and time.monotonic() < deadline:
-            if all(self.matched[t] >= n for t, n in need.items()):
+            missing = {t: n for t, n in need.items() if self.matched[t] < n}
+            if not missing:
                 return True
+            if time.monotonic() >= heartbeat:
+                heartbeat += HEARTBEAT_S
+                if self.matched[topics.DIAGNOSTICS]:
+                    self._publish_waiting(missing)
             executor.spin_once(timeout_sec=0.05)
         if not self.stop.set:
             self.get_logger().error(
@@ -208,6 +261,29 @@ class PlantSimNode(Node):
                 f'needed {need}; start the recorder/stack in the same ROS_DOMAIN_ID, or set '
                 'wait_for_subscribers / wait_for_recorder / wait_for_controller')
         return False
+
+    def _publish_waiting(self, missing: dict[str, int]) -> None:
+        what = ', '.join(f'{t} {self.matched[t]}/{n} '
+                         + ('publishers' if t == topics.BRAKE_COMMAND else 'subscribers')
+                         for t, n in missing.items())
+        self._publish_diagnostics(stamp(0, self.period_ns), DiagnosticStatus.WARN,
+                                  f'waiting for peers: {what}',
+                                  {f'matched[{t}]': f'{self.matched[t]}/{n}' for t, n in missing.items()})
+
+    def _wait_for_acks(self) -> list[str]:
+        """Wait until every matched reader acknowledged everything, one deadline for all
+        publishers; the topics still unacknowledged then."""
+        deadline = time.monotonic() + ACK_DEADLINE_S
+        unacknowledged = []
+        for topic, pub in ((topics.CLOCK, self.clock_pub), (topics.SENSORS, self.sensor_pub),
+                           (topics.PLANT_TRUTH, self.truth_pub), (topics.DIAGNOSTICS, self.diag_pub)):
+            remaining = max(0.0, deadline - time.monotonic())
+            if not pub.wait_for_all_acked(Duration(nanoseconds=int(remaining * 1e9))):
+                unacknowledged.append(topic)
+        if unacknowledged:
+            self.get_logger().warn(f'not acknowledged within {ACK_DEADLINE_S} s on {unacknowledged}: '
+                                   'a reader died or is stuck; exiting anyway')
+        return unacknowledged
 
     def run(self, executor: SingleThreadedExecutor, stop: StopFlag) -> int:
         if not self._wait_for_peers(executor):
@@ -219,9 +295,7 @@ class PlantSimNode(Node):
         else:
             self._run_realtime(executor)
         wall = time.monotonic() - started
-        for pub in (self.clock_pub, self.sensor_pub, self.truth_pub, self.diag_pub):
-            pub.wait_for_all_acked(Duration(seconds=5))
-        self._write_summary(wall)
+        self._write_summary(wall, self._wait_for_acks())
         return 0
 
     def _run_lockstep(self, executor: SingleThreadedExecutor) -> None:
@@ -231,10 +305,9 @@ class PlantSimNode(Node):
                 return
             step = self.plant.step_index
             deadline = time.monotonic() + self.command_timeout
-            while (self._command is None or self._command[0] != step) \
-                    and time.monotonic() < deadline and not self.stop.set:
+            while step not in self._commands and time.monotonic() < deadline and not self.stop.set:
                 executor.spin_once(timeout_sec=max(0.0, deadline - time.monotonic()))
-            if self._command is None or self._command[0] != step:
+            if step not in self._commands:
                 self.timeouts += 1
                 self.get_logger().warn(f'lockstep: no brake command for step {step} within '
                                        f'{self.command_timeout} s; applying driver pressures',
@@ -256,22 +329,20 @@ class PlantSimNode(Node):
                     break
                 executor.spin_once(timeout_sec=remaining)
             step = self.plant.step_index
-            if self._command is None or self._command[0] != step:
+            if step not in self._commands:
                 self.deadline_misses += 1
             self.plant.advance(self._command_for(step))
             self._publish_sample()
 
-    def _write_summary(self, wall: float) -> None:
+    def _write_summary(self, wall: float, unacknowledged: list[str]) -> None:
         sim = self.plant.time
         summary = {
             'scenario': self.plant.scenario.name, 'vehicle': self.plant.model.vehicle.name,
-            'mode': self.mode, 'steps': self.plant.step_index + 1, 'sim_time_s': sim,
+            'mode': self.mode, 'faults': describe(self.plant.faults),
+            'steps': self.plant.step_index + 1, 'sim_time_s': sim,
             'wall_time_s': wall, 'real_time_factor': sim / wall if wall > 0 else None,
-            'published': self.published, 'lockstep_timeouts': self.timeouts,
-            'deadline_misses': self.deadline_misses, 'stale_fallbacks': self.stale_fallbacks,
-            'realtime_overruns': self.overruns,
-            'rejected_commands': self.rejected_commands,
-            'invalid_brake_targets': self.plant.invalid_targets,
+            'published': self.published, 'unacknowledged_topics': unacknowledged,
+            **{k: v for k, v in self._counters().items() if k != 'step'},
             'sample_publish_ms_mean': 1e3 * self._step_time / max(1, self.plant.step_index + 1),
         }
         self.get_logger().info(f'done: {summary["steps"]} steps, {sim:.2f} s sim in {wall:.2f} s '
@@ -286,8 +357,24 @@ class PlantSimNode(Node):
                                              + '\n'.join(rows) + '\n')
 
 
+@contextlib.contextmanager
+def writer_profile() -> Iterator[None]:
+    """WRITER_PROFILE as this process's Fast DDS profile file while rclpy starts, unless a
+    profile file is set already (then that one counts) or XML QoS would replace the ROS QoS."""
+    if 'FASTRTPS_DEFAULT_PROFILES_FILE' in os.environ \
+            or os.environ.get('RMW_FASTRTPS_USE_QOS_FROM_XML') == '1':
+        yield
+        return
+    with tempfile.NamedTemporaryFile('w', prefix='plant_sim_dds_', suffix='.xml') as f:
+        f.write(WRITER_PROFILE)
+        f.flush()
+        os.environ['FASTRTPS_DEFAULT_PROFILES_FILE'] = f.name
+        yield
+
+
 def main(args=None) -> int:
-    return run_node(PlantSimNode, args, loop=lambda node, ex, stop: node.run(ex, stop))
+    with writer_profile():
+        return run_node(PlantSimNode, args, loop=lambda node, ex, stop: node.run(ex, stop))
 
 
 if __name__ == '__main__':

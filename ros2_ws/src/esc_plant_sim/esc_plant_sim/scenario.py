@@ -1,7 +1,8 @@
 """Scenario files: vehicle, entry speed, road friction, driver steering/brake, duration.
 
 A scenario is data (``scenarios/*.yaml``), validated on load: a bad file is refused with
-the field and the value named. ``overrides`` ({'driver.steering.amplitude_deg': 180})
+the field and the value named. An optional ``faults:`` list (``faults.py``) corrupts what
+the ESC receives. ``overrides`` ({'driver.steering.amplitude_deg': 180})
 set parameters of a scenario family, e.g. the sine-with-dwell amplitude and direction.
 """
 import copy
@@ -15,6 +16,7 @@ import numpy as np
 from esc_common.validation import ConfigError, Fields, load_yaml
 from esc_common.vehicle import VehicleParams
 from esc_plant_sim import driver as drv
+from esc_plant_sim.faults import Fault, check_within, parse_faults
 
 DEG = math.pi / 180.0
 BAR = 1e5
@@ -44,6 +46,7 @@ class Scenario:
     spec: dict[str, Any]          # validated driver section, to build fresh drivers
     path: Path | None
     paper_reference: bool
+    faults: tuple[Fault, ...] = ()    # what the ESC receives, over sim-time windows
 
     def make_driver(self, vehicle: VehicleParams) -> drv.Driver:
         """A new driver (closed-loop drivers hold state, so one per run)."""
@@ -105,10 +108,12 @@ def parse_scenario(data: dict[str, Any], path: Path | None = None) -> Scenario:
     road = _parse_road(top.sub('road'))
     driver_fields = top.sub('driver')
     spec = copy.deepcopy(dict(data['driver']))
+    faults = parse_faults(top.raw('faults', default=None), f'{where} faults')
+    check_within(faults, duration, f'{where} faults')
     top.finish()
     # validate the driver section once now, so a bad file fails at load, not mid-run
     _validate_driver(driver_fields)
-    return Scenario(name, description, vehicle, duration, speed, road, spec, path, paper)
+    return Scenario(name, description, vehicle, duration, speed, road, spec, path, paper, faults)
 
 
 def _parse_road(road: Fields) -> Road:
