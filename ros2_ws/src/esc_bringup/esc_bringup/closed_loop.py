@@ -5,6 +5,7 @@
 import argparse
 from dataclasses import dataclass, field
 import json
+import sys
 from typing import Any
 
 import numpy as np
@@ -12,6 +13,7 @@ import numpy as np
 from esc_bringup.pipeline import EscPipeline, PipelineOutput
 from esc_common import metrics
 from esc_plant_sim.offline import Recording, make_plant, run
+from esc_supervisor.supervisor import VARIANTS
 
 
 @dataclass
@@ -60,9 +62,14 @@ def summarize(result: ClosedLoopRun) -> dict:
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument('scenario')
-    parser.add_argument('--variant', default='proposed', help="ESC variant, or 'none'")
+    parser.add_argument('--variant', default='proposed', choices=(*VARIANTS, 'none'),
+                        help="ESC variant, or 'none'")
     args = parser.parse_args(argv)
-    result = run_closed_loop(args.scenario, None if args.variant == 'none' else args.variant)
+    try:
+        result = run_closed_loop(args.scenario, None if args.variant == 'none' else args.variant)
+    except ValueError as err:          # a bad scenario or config: the loader says which
+        print(f'closed_loop: {err}', file=sys.stderr)
+        return 2
     print(json.dumps(summarize(result), indent=2))
     return 0
 

@@ -1,8 +1,9 @@
 """A small process supervisor standing in for ros2 launch (not installable here).
 
 Starts each node in its own process group, forwards SIGINT/SIGTERM to all of them,
-reports a node that dies early, and on exit stops everything (SIGINT, then SIGTERM,
-then SIGKILL) so no process is left behind.
+reports a node that exits early on its own, and on exit stops everything (SIGINT, then
+SIGTERM, then SIGKILL) so no process is left behind. A process that exits after a stop we
+asked for (or forwarded) is not reported: that stop is not a death.
 """
 from dataclasses import dataclass, field
 import os
@@ -21,6 +22,17 @@ class Managed:
     log: Path | None
     required: bool = True           # its early death is a failure of the run
     returncode: int | None = field(default=None)
+    stopping: bool = False          # we sent it a signal: its exit is not a death
+
+
+def exit_text(code: int) -> str:
+    """'exited with code N' or 'was killed by SIGNAME' (Popen's negative return code)."""
+    if code < 0:
+        try:
+            return f'was killed by {signal.Signals(-code).name}'
+        except ValueError:
+            return f'was killed by signal {-code}'
+    return f'exited with code {code}'
 
 
 class ProcessSupervisor:
@@ -44,6 +56,7 @@ class ProcessSupervisor:
         self.interrupted = signal.Signals(signum).name
         for managed in self.processes.values():
             if managed.process.poll() is None:
+                managed.stopping = True
                 os.killpg(managed.process.pid, signum)
 
     def start(self, name: str, argv: list[str], env: dict[str, str] | None = None,
@@ -74,7 +87,8 @@ class ProcessSupervisor:
         return out
 
     def wait_for(self, name: str, timeout: float) -> int | None:
-        """Wait for ``name`` to exit; stop early (None) if another required node dies."""
+        """Wait for ``name`` to exit; stop early (None) if another required node exits on
+        its own (one we stopped, or that got a forwarded signal, does not count)."""
         deadline = time.monotonic() + timeout
         target = self.processes[name]
         while time.monotonic() < deadline:
@@ -83,9 +97,10 @@ class ProcessSupervisor:
                 target.returncode = code
                 return code
             for managed in self.dead():
-                if managed is not target and managed.required:
-                    print(f'[run_stack] {managed.name} died with code {managed.returncode}'
-                          + (f'; log: {managed.log}' if managed.log else ''), file=sys.stderr)
+                if managed is not target and managed.required and not managed.stopping:
+                    print(f'[run_stack] {managed.name} {exit_text(managed.returncode)} before '
+                          f'{name} finished' + (f'; log: {managed.log}' if managed.log else ''),
+                          file=sys.stderr)
                     return None
             time.sleep(0.05)
         print(f'[run_stack] {name} did not finish within {timeout:.0f} s', file=sys.stderr)
@@ -94,6 +109,7 @@ class ProcessSupervisor:
     def stop(self, name: str, timeout: float = 10.0) -> int | None:
         """SIGINT, then SIGTERM, then SIGKILL the process group of ``name``."""
         managed = self.processes[name]
+        managed.stopping = True
         for sig, wait in ((signal.SIGINT, timeout), (signal.SIGTERM, 3.0), (signal.SIGKILL, 3.0)):
             if managed.process.poll() is not None:
                 break

@@ -8,44 +8,256 @@ log time (when /clock itself is not replayed), so nodes with use_sim_time follow
 bag. Playback starts once every replayed topic has ``--wait-subscribers`` matched
 subscribers (as rosbag2 does when started paused), and ends after they acknowledged
 everything. Remaps and namespaces: --ros-args after the options.
+
+Before publishing anything the whole bag is read once: a bag that is damaged (cut off,
+not MCAP, a failed chunk CRC, a message whose log time is not its header stamp, counts
+that disagree with metadata.yaml, a replayed message that does not decode) or whose time
+span is implausible (a replayed message more than SPAN_MARGIN_S outside the span of the
+plant's /clock, else sensor, stream, or a span over MAX_SPAN_S) is refused with one line
+and exit 2. Every wait is sliced (SLICE_S), so SIGINT/SIGTERM stop a replay within
+0.5 s: exit 130 / 143 (128 + the signal), as a shell reports a process killed by it.
+Exit codes: 0 replayed, 1 no subscribers in time, 2 bag or arguments refused.
 """
 import argparse
+from collections import Counter
+from collections.abc import Iterator
+from dataclasses import dataclass, field
 from pathlib import Path
+import signal
+import struct
 import sys
 import time
 
+from mcap.exceptions import McapError
+from mcap.records import Channel, Message
+from mcap.stream_reader import StreamReader
 import rclpy
 from rclpy.duration import Duration
 from rclpy.event_handler import PublisherEventCallbacks
-from rclpy.signals import SignalHandlerOptions
-from rosbags.rosbag2 import Reader
+from rclpy.serialization import deserialize_message
+from rosbags.rosbag2 import Reader, ReaderError
 from rosgraph_msgs.msg import Clock
+import yaml
+from zstandard import ZstdError
 
 from esc_common import topics
-from esc_common.bag_io import definition_mismatches, topic_counts
-from esc_common.ros_node import StopFlag, make_executor, message_class, stack_qos
+from esc_common.bag_io import definition_mismatches, stamp_of
+from esc_common.ros_node import StopFlag, init_rclpy, make_executor, message_class, stack_qos
+
+#: longest single wait (s): a signal is handled between two slices
+SLICE_S = 0.05
+#: a replayed stamp may lie this far outside the plant's stream (s)
+SPAN_MARGIN_S = 1.0
+#: longest plausible time span of a bag (s): a day of driving
+MAX_SPAN_S = 24 * 3600.0
+#: streams that give a bag's time span, in order of preference
+REFERENCE_TYPES = ('rosgraph_msgs/msg/Clock', 'esc_interfaces/msg/SensorData')
+RECOVER = 'ros2 run esc_plant_sim bag_recover'
+#: what reading a damaged bag raises (rosbags, mcap, its decompressor, yaml, Fast CDR)
+DAMAGE = (ReaderError, McapError, ZstdError, yaml.YAMLError, ValueError, KeyError, IndexError,
+          TypeError, struct.error, OSError, RuntimeError)
 
 
-def bag_problem(bag: str, wanted: list[str] | None) -> str:
-    """Why the bag's topics cannot be replayed ('' when they can)."""
+class BagError(Exception):
+    """A bag replay will not play; the message is the one line to print."""
+
+
+@dataclass
+class BagScan:
+    """What one pass over a bag's files found: log times per topic and message counts."""
+
+    types: dict[str, str]
+    stamps: dict[str, list[int]] = field(default_factory=dict)
+    counts: Counter = field(default_factory=Counter)
+
+
+def damaged(path: Path | str, bag: str, reason: str) -> BagError:
+    return BagError(f'{path}: damaged or truncated ({reason}); if a recorder was killed, '
+                      f'`{RECOVER} {bag}` makes it valid, else re-record it')
+
+
+def file_messages(path: Path) -> Iterator[tuple[str, int, bytes]]:
+    """(topic, log time, data) of every message in an MCAP file, in file order, with chunk
+    and data-section CRCs checked where the writer stored them."""
+    channels: dict[int, str] = {}
+    with path.open('rb') as f:
+        for record in StreamReader(f, skip_magic=False, validate_crcs=True).records:
+            if isinstance(record, Channel):
+                channels[record.id] = record.topic
+            elif isinstance(record, Message):
+                yield channels[record.channel_id], record.log_time, record.data
+
+
+def check_message(topic: str, log_time: int, data: bytes, decode: type | None) -> None:
+    """Refuse a message whose header stamp is not its log time (the recorder writes the
+    stamp as log time) or that does not decode as the installed type."""
+    stamp = stamp_of(data)
+    if stamp != log_time:
+        raise ValueError(f'{topic}: a message logged at {log_time} ns is stamped {stamp} ns')
+    if decode is not None:
+        deserialize_message(data, decode)
+
+
+def scan_bag(bag: str, files: list[Path], types: dict[str, str], wanted: list[str]) -> BagScan:
+    """Read every message of the bag's files once and check it; raise BagError if damaged."""
+    scan = BagScan(types)
+    decoders = {t: message_class(types[t]) for t in wanted}
+    for path in files:
+        try:
+            for topic, log_time, data in file_messages(path):
+                check_message(topic, log_time, data, decoders.get(topic))
+                scan.stamps.setdefault(topic, []).append(log_time)
+                scan.counts[topic] += 1
+        except DAMAGE as err:
+            raise damaged(path, bag, f'{type(err).__name__}: {err}') from err
+    return scan
+
+
+def check_counts(bag: str, scan: BagScan, expected: dict[str, int]) -> None:
+    """metadata.yaml's message counts must be what the files hold."""
+    for topic, count in expected.items():
+        if scan.counts[topic] != count:
+            raise damaged(Path(bag, 'metadata.yaml'), bag,
+                          f'it lists {count} messages on {topic}, the files hold {scan.counts[topic]}')
+
+
+def reference_span(scan: BagScan) -> tuple[str, int, int] | None:
+    """(topic, first, last log time) of the plant's /clock stream, else its sensor stream."""
+    for msgtype in REFERENCE_TYPES:
+        for topic, kind in scan.types.items():
+            if kind == msgtype and scan.stamps.get(topic):
+                return topic, min(scan.stamps[topic]), max(scan.stamps[topic])
+    return None
+
+
+def check_span(bag: str, scan: BagScan, wanted: list[str]) -> None:
+    """Refuse replayed messages far outside the plant's span, or an implausible span."""
+    stamps = [s for t in wanted for s in scan.stamps.get(t, [])]
+    if not stamps:
+        return
+    reference = reference_span(scan)
+    topic, lo, hi = reference or ('replayed', min(stamps), max(stamps))
+    margin = int(SPAN_MARGIN_S * 1e9)
+    outside = sorted(t for t in wanted if any(not lo - margin <= s <= hi + margin
+                                              for s in scan.stamps.get(t, [])))
+    keep = [t for t in wanted if t not in outside]
+    if outside:
+        worst = max((s for t in outside for s in scan.stamps[t]), key=lambda s: abs(s - lo))
+        raise BagError(
+            f'{bag}: implausible time span: {outside} hold a message stamped {worst * 1e-9:.9g} s, '
+            f'outside the {topic} stream [{lo * 1e-9:.3f}, {hi * 1e-9:.3f}] s +- {SPAN_MARGIN_S} s '
+            f'(a stamp from another clock, e.g. wall time); replay the other topics'
+            + (f' (--topics {" ".join(keep)})' if keep else '') + ' or re-record the bag')
+    if (hi - lo) * 1e-9 > MAX_SPAN_S:
+        raise BagError(f'{bag}: implausible time span: {topic} lasts {(hi - lo) * 1e-9:.9g} s, '
+                         f'more than {MAX_SPAN_S:.0f} s; re-record the bag')
+
+
+def bag_contents(bag: str) -> tuple[list[Path], dict[str, str], dict[str, int]]:
+    """(storage files, type per topic, message count per topic) from metadata.yaml."""
     if not Path(bag, 'metadata.yaml').is_file():
-        return f'{bag} is not a rosbag2 directory (no metadata.yaml)'
-    known = topic_counts(bag)
-    missing = [t for t in wanted or [] if t not in known]
+        raise BagError(f'{bag} is not a rosbag2 directory (no metadata.yaml)')
+    try:
+        with Reader(bag) as reader:
+            names = yaml.safe_load(Path(bag, 'metadata.yaml').read_text())[
+                'rosbag2_bagfile_information']['relative_file_paths']
+            return ([Path(bag, name) for name in names], {c.topic: c.msgtype for c in reader.connections},
+                    {c.topic: c.msgcount for c in reader.connections})
+    except DAMAGE as err:
+        raise damaged(bag, bag, f'{type(err).__name__}: {err}') from err
+
+
+def check_bag(bag: str, wanted: list[str] | None) -> list[str]:
+    """The topics to replay; raise BagError if the bag cannot be replayed as asked."""
+    files, types, counts = bag_contents(bag)
+    missing = [t for t in wanted or [] if t not in types]
     if missing:
-        return f'{missing} not in {bag}; it has {sorted(known)}'
+        raise BagError(f'{missing} not in {bag}; it has {sorted(types)}')
     stale = definition_mismatches(bag, wanted)
     if stale:
-        return (f'{bag} was recorded with other message definitions than the installed '
-                f'esc_interfaces for {stale}; replay it with the esc_interfaces version it was '
-                'recorded with, or re-record it')
-    return ''
+        raise BagError(f'{bag} was recorded with other message definitions than the installed '
+                       f'esc_interfaces for {stale}; replay it with the esc_interfaces version it '
+                       'was recorded with, or re-record it')
+    wanted = wanted or list(types)
+    scan = scan_bag(bag, files, types, wanted)
+    check_counts(bag, scan, counts)
+    check_span(bag, scan, wanted)
+    return wanted
 
 
-def main(argv: list[str] | None = None) -> int:
-    argv = sys.argv[1:] if argv is None else argv
+def interrupted_code(stop: StopFlag) -> int:
+    """128 + the signal's number, as a shell reports a process ended by it."""
+    return 128 + signal.Signals[stop.signal_name].value
+
+
+def spin_until(executor, due: float, stop: StopFlag) -> None:
+    """Spin until the monotonic time ``due`` or a stop, in slices of at most SLICE_S."""
+    while not stop.set:
+        left = due - time.monotonic()
+        if left <= 0.0:
+            return
+        executor.spin_once(timeout_sec=min(SLICE_S, left))
+
+
+class Player:
+    """The replay node's publishers and its playback loop."""
+
+    def __init__(self, node, executor, reader: Reader, wanted: list[str], clock: bool,
+                 stop: StopFlag) -> None:
+        self.node, self.executor, self.reader, self.stop = node, executor, reader, stop
+        self.connections = [c for c in reader.connections if c.topic in wanted]
+        self.matched = {t: 0 for t in wanted}
+        self.pubs = {c.topic: node.create_publisher(
+            message_class(c.msgtype), c.topic, stack_qos(),
+            event_callbacks=PublisherEventCallbacks(matched=self._matched(c.topic)))
+            for c in self.connections}
+        self.clock_pub = node.create_publisher(Clock, topics.CLOCK, stack_qos()) \
+            if clock and topics.CLOCK not in wanted else None
+
+    def _matched(self, topic: str):
+        def record(info) -> None:
+            self.matched[topic] = info.current_count
+        return record
+
+    def wait_for_subscribers(self, count: int, timeout: float) -> bool:
+        """Until every topic has ``count`` matched subscribers (False after ``timeout``)."""
+        deadline = time.monotonic() + timeout
+        while min(self.matched.values()) < count and not self.stop.set:
+            if time.monotonic() > deadline:
+                return False
+            spin_until(self.executor, time.monotonic() + 0.05, self.stop)
+        return True
+
+    def play(self, rate: float) -> int:
+        """Publish every message at its log time / ``rate``; the number sent."""
+        start_wall = time.monotonic()
+        start_log = None
+        sent = 0
+        for conn, stamp, data in self.reader.messages(connections=self.connections):
+            start_log = stamp if start_log is None else start_log
+            spin_until(self.executor, start_wall + (stamp - start_log) * 1e-9 / rate, self.stop)
+            if self.stop.set:
+                break
+            if self.clock_pub is not None:
+                clock = Clock()
+                clock.clock.sec, clock.clock.nanosec = divmod(stamp, 1_000_000_000)
+                self.clock_pub.publish(clock)
+            self.pubs[conn.topic].publish(bytes(data))
+            sent += 1
+        return sent
+
+    def drain(self, timeout: float = 5.0) -> None:
+        """Until every subscriber acknowledged everything (or ``timeout``, or a stop)."""
+        deadline = time.monotonic() + timeout
+        pending = list(self.pubs.values())
+        while pending and not self.stop.set and time.monotonic() < deadline:
+            pending = [p for p in pending
+                       if not p.wait_for_all_acked(Duration(nanoseconds=int(SLICE_S * 1e9)))]
+
+
+def parse_args(argv: list[str]) -> tuple[argparse.Namespace, list[str]]:
+    """(replay's options, the --ros-args part)."""
     ros_args = argv[argv.index('--ros-args'):] if '--ros-args' in argv else []
-    own = argv[:len(argv) - len(ros_args)]
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument('bag')
     parser.add_argument('--topics', nargs='+', help='topics to replay (default: all)')
@@ -53,65 +265,54 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument('--clock', action='store_true', help='also publish /clock')
     parser.add_argument('--wait-subscribers', type=int, default=1)
     parser.add_argument('--wait-timeout', type=float, default=30.0, help='s')
-    args = parser.parse_args(own)
+    args = parser.parse_args(argv[:len(argv) - len(ros_args)])
     if args.rate <= 0.0:
         parser.error(f'--rate must be positive, got {args.rate}')
+    return args, ros_args
 
-    problem = bag_problem(args.bag, args.topics)
-    if problem:
-        print(f'replay: {problem}', file=sys.stderr)
-        return 2
-    wanted = args.topics or list(topic_counts(args.bag))
-    rclpy.init(args=['replay', *ros_args], signal_handler_options=SignalHandlerOptions.NO)
-    stop = StopFlag()
-    stop.install()
+
+def replay(args: argparse.Namespace, wanted: list[str], stop: StopFlag) -> int:
+    """Publish the bag (rclpy initialised); the exit code."""
     node = rclpy.create_node('replay')
     executor = make_executor()
     executor.add_node(node)
     try:
         with Reader(args.bag) as reader:
-            known = {c.topic: c for c in reader.connections}
-            matched = {t: 0 for t in wanted}
-            pubs = {}
-            for topic in wanted:
-                def record(info, topic=topic):
-                    matched[topic] = info.current_count
-                pubs[topic] = node.create_publisher(
-                    message_class(known[topic].msgtype), topic, stack_qos(),
-                    event_callbacks=PublisherEventCallbacks(matched=record))
-            clock_pub = node.create_publisher(Clock, topics.CLOCK, stack_qos()) \
-                if args.clock and topics.CLOCK not in wanted else None
-            deadline = time.monotonic() + args.wait_timeout
-            while min(matched.values()) < args.wait_subscribers and not stop.set:
-                if time.monotonic() > deadline:
-                    print(f'replay: subscribers matched {matched} after {args.wait_timeout} s, '
-                          f'need {args.wait_subscribers} on each; start the nodes first',
-                          file=sys.stderr)
-                    return 1
-                executor.spin_once(timeout_sec=0.05)
-            start_wall = time.monotonic()
-            start_log = None
-            sent = 0
-            for conn, stamp, data in reader.messages(connections=[known[t] for t in wanted]):
-                if stop.set:
-                    break
-                start_log = stamp if start_log is None else start_log
-                due = start_wall + (stamp - start_log) * 1e-9 / args.rate
-                while not stop.set and time.monotonic() < due:
-                    executor.spin_once(timeout_sec=max(0.0, due - time.monotonic()))
-                if clock_pub is not None:
-                    clock = Clock()
-                    clock.clock.sec, clock.clock.nanosec = divmod(stamp, 1_000_000_000)
-                    clock_pub.publish(clock)
-                pubs[conn.topic].publish(bytes(data))
-                sent += 1
-            for pub in pubs.values():
-                pub.wait_for_all_acked(Duration(seconds=5))
-            node.get_logger().info(f'replayed {sent} messages of {len(wanted)} topic(s)')
+            player = Player(node, executor, reader, wanted, args.clock, stop)
+            if not player.wait_for_subscribers(args.wait_subscribers, args.wait_timeout):
+                print(f'replay: subscribers matched {player.matched} after {args.wait_timeout} s, '
+                      f'need {args.wait_subscribers} on each; start the nodes first', file=sys.stderr)
+                return 1
+            node.get_logger().info(f'replaying {sum(c.msgcount for c in player.connections)} '
+                                   f'messages of {len(wanted)} topic(s) at rate {args.rate}')
+            sent = player.play(args.rate)
+            player.drain()
+        if stop.set:
+            node.get_logger().info(f'stopped by {stop.signal_name} after {sent} messages')
+            return interrupted_code(stop)
+        node.get_logger().info(f'replayed {sent} messages of {len(wanted)} topic(s)')
         return 0
     finally:
         node.destroy_node()
         rclpy.try_shutdown()
+
+
+def main(argv: list[str] | None = None) -> int:
+    args, ros_args = parse_args(sys.argv[1:] if argv is None else argv)
+    try:
+        wanted = check_bag(args.bag, args.topics)
+    except BagError as err:
+        print(f'replay: {err}', file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:          # SIGINT while reading the bag: nothing was published
+        return 128 + signal.SIGINT
+    stop = StopFlag()
+    stop.install()
+    problem = init_rclpy(['replay', *ros_args])
+    if problem:
+        print(f'replay: error: {problem}', file=sys.stderr)
+        return 2
+    return replay(args, wanted, stop)
 
 
 if __name__ == '__main__':

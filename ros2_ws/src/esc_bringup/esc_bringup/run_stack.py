@@ -9,6 +9,7 @@ under bags/, and print a summary computed from the bag.
 Each run checks that the bag holds every message each node published.
 """
 import argparse
+from collections import Counter
 from datetime import UTC, datetime
 import json
 import os
@@ -28,7 +29,9 @@ from esc_common import metrics, topics
 from esc_common.bag_io import read_messages, topic_counts
 from esc_common.validation import ConfigError
 from esc_common.vehicle import load_vehicle
+from esc_plant_sim.offline_cli import parse_overrides
 from esc_plant_sim.scenario import load_scenario
+from esc_supervisor.supervisor import VARIANTS
 
 #: CPU niceness of the processes off the sensor -> brake critical path (the identifier's
 #: result is only used one step later; the recorder only stores)
@@ -44,6 +47,10 @@ ESC_GRAPH = {topics.absolute(topics.VEHICLE_STATE): (1, 4),
 #: not turn into a wall-clock-dependent fallback; half the plant's timeout still gives
 #: a safe-state command before the plant gives up. Real time keeps the ECU's 0.1 s.
 LOCKSTEP_INPUT_TIMEOUT_S = 0.5
+#: the plant's DiagnosticStatus name (its summary, not a shutdown status, reports its count)
+PLANT_DIAGNOSTICS = 'esc_plant_sim: plant_sim'
+#: every node refuses a parameter it does not declare (a misspelling in a run is an error)
+STRICT = {'strict_parameters': True}
 ESC_NODES = (('esc_estimators', 'estimator', 'estimator.yaml'),
              ('esc_estimators', 'tire_identifier', 'tire_identifier.yaml'),
              ('esc_supervisor', 'supervisor', 'supervisor.yaml'),
@@ -105,21 +112,31 @@ def bag_summary(bag: Path) -> dict:
             **{k: round(v, 4) if isinstance(v, float) else v for k, v in summary.items()}}
 
 
-def published_counts(bag: Path, plant_summary: dict) -> dict[str, int]:
-    """What every publisher says it sent: the plant's summary plus each ESC node's final
-    diagnostics ('shutdown', with published[<topic>] values)."""
-    sent: dict[str, int] = {}
-    for topic, n in plant_summary.get('published', {}).items():
-        sent[topics.absolute(topic)] = sent.get(topics.absolute(topic), 0) + n
+def delivery_counts(bag: Path, plant_summary: dict) -> tuple[dict[str, int], dict[str, int]]:
+    """(sent, recorded) per topic, over the publishers that said what they sent: the
+    plant's summary and each ESC node's final diagnostics ('shutdown', with
+    published[<topic>] values). /diagnostics is shared by every node, so its recorded
+    count is that of the reporting nodes' statuses only: a publisher that could not report
+    (interrupted before its summary, killed, another stack in the domain) is left out on
+    both sides instead of looking like messages the recorder received too many of."""
+    sent: Counter = Counter()
+    reporters: set[str] = set()
+    if plant_summary.get('published'):
+        reporters.add(PLANT_DIAGNOSTICS)
+        for topic, n in plant_summary['published'].items():
+            sent[topics.absolute(topic)] += n
+    per_node: Counter = Counter()
     for _, _, msg in read_messages(bag, [topics.DIAGNOSTICS]):
+        per_node.update({status.name for status in msg.status})
         for status in msg.status:
-            if status.message != 'shutdown':
-                continue
-            for kv in status.values:
-                if kv.key.startswith('published['):
-                    topic = topics.absolute(kv.key[len('published['):-1])
-                    sent[topic] = sent.get(topic, 0) + int(kv.value)
-    return sent
+            if status.message == 'shutdown':
+                reporters.add(status.name)
+                sent.update({topics.absolute(kv.key[len('published['):-1]): int(kv.value)
+                             for kv in status.values if kv.key.startswith('published[')})
+    recorded = {t: n for t, n in topic_counts(bag).items() if t in sent}
+    if topics.DIAGNOSTICS in sent:
+        recorded[topics.DIAGNOSTICS] = sum(per_node[name] for name in reporters)
+    return dict(sent), recorded
 
 
 def git_commit(root: Path) -> str:
@@ -137,7 +154,8 @@ def start_stack(sup: ProcessSupervisor, domain: int, variant: str, bag: Path,
     ``mode`` and ``vehicle`` (None: their config's), connected to each other before the
     plant starts; returns the parameters given to each node."""
     env = node_env(domain)
-    node_params: dict[str, dict] = {'recorder': {'output': str(bag), **extra.get('recorder', {})}}
+    node_params: dict[str, dict] = {'recorder': {'output': str(bag), **STRICT,
+                                                 **extra.get('recorder', {})}}
     sup.start('recorder', [executable('esc_plant_sim', 'recorder'),
                            *ros_args(node_params['recorder'],
                                      params_file('esc_plant_sim', 'plant_sim.yaml'))], env,
@@ -145,7 +163,7 @@ def start_stack(sup: ProcessSupervisor, domain: int, variant: str, bag: Path,
     if variant == 'none':
         return node_params
     for package, name, config in ESC_NODES:
-        params = {'use_sim_time': True, **({'vehicle': vehicle} if vehicle else {}),
+        params = {'use_sim_time': True, **STRICT, **({'vehicle': vehicle} if vehicle else {}),
                   **extra.get(name, {})}
         if mode == 'lockstep':
             params.setdefault('input_timeout_s', LOCKSTEP_INPUT_TIMEOUT_S)
@@ -184,7 +202,7 @@ def run_once(scenario: str, variant: str, mode: str, bag: Path, domain: int,
         'scenario_overrides': json.dumps(overrides) if overrides else '',
         'wait_for_controller': with_esc, 'summary_path': str(work / 'plant_summary.json'),
         # sensor readers: the recorder, and the estimator and coordinator with the ESC
-        'wait_for_subscribers': 3 if with_esc else 1,
+        'wait_for_subscribers': 3 if with_esc else 1, **STRICT,
         **extra.get('plant_sim', {})}
     plant_file = params_file('esc_plant_sim', 'plant_sim.yaml')
     with ProcessSupervisor(work / 'logs') as sup:
@@ -210,9 +228,9 @@ def run_once(scenario: str, variant: str, mode: str, bag: Path, domain: int,
         'nodes': node_params, 'exit_codes': codes, 'plant_summary': plant_summary},
         sort_keys=False))
     shutil.rmtree(work, ignore_errors=True)
+    sent, received = delivery_counts(bag, plant_summary)
+    lost = {t: n - received.get(t, 0) for t, n in sent.items() if n != received.get(t, 0)}
     recorded = topic_counts(bag)
-    sent = published_counts(bag, plant_summary)
-    lost = {t: n - recorded.get(t, 0) for t, n in sent.items() if n != recorded.get(t, 0)}
     summary = {'bag': str(bag), 'variant': variant, **bag_summary(bag),
                'lockstep_timeouts': plant_summary.get('lockstep_timeouts'),
                'deadline_misses': plant_summary.get('deadline_misses'),
@@ -231,9 +249,8 @@ def run_once(scenario: str, variant: str, mode: str, bag: Path, domain: int,
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument('--scenario', default='paper_high_mu_turn_brake')
-    parser.add_argument('--variant', action='append',
-                        help="ESC variant (proposed, conventional, lag_only, betad_only, "
-                             "rule_based, off) or 'none' for no ESC nodes; repeatable "
+    parser.add_argument('--variant', action='append', choices=(*VARIANTS, 'none'),
+                        help="ESC variant, or 'none' for no ESC nodes; repeatable "
                              '(default: off and proposed)')
     parser.add_argument('--set', action='append', default=[], metavar='KEY=VALUE',
                         help='scenario override, e.g. driver.steering.amplitude_deg=180')
@@ -249,17 +266,11 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument('--timeout', type=float, default=600.0, help='wall-time limit per run, s')
     args = parser.parse_args(argv)
     variants = args.variant or ['off', 'proposed']
-    overrides = {}
-    for item in args.set:
-        key, sep, value = item.partition('=')
-        if not sep:
-            print(f'[run_stack] --set {item!r}: use dotted.key=value', file=sys.stderr)
-            return 2
-        overrides[key] = yaml.safe_load(value)
     try:                                  # refuse a bad scenario or vehicle before any process
+        overrides = parse_overrides(args.set)
         load_vehicle(run_vehicle(args.scenario, overrides, args.vehicle))
     except (ConfigError, FileNotFoundError) as err:
-        print(f'[run_stack] {err}', file=sys.stderr)
+        print(f'[run_stack] error: {err}', file=sys.stderr)
         return 2
     stamp = datetime.now(UTC).strftime('%Y%m%dT%H%M%S')
     prefix = args.name or f'{args.scenario}_{stamp}'

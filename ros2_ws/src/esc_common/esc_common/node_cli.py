@@ -48,7 +48,7 @@ def parse_ros_args(args: Sequence[str]) -> RosArgs:
     """Split ``args`` (without the program name) into the node's own arguments and the
     rules of every ``--ros-args`` section (up to ``--``); unknown flags are left to rcl."""
     out = RosArgs()
-    inside = False
+    inside = after_param = False
     items = iter(args)
     for arg in items:
         out.wants_help = out.wants_help or arg in HELP_FLAGS
@@ -60,8 +60,10 @@ def parse_ros_args(args: Sequence[str]) -> RosArgs:
             out.own.append(arg)
         elif arg in VALUE_FLAGS:
             _add_rule(out, arg, next(items, ''))
-        elif not arg.startswith('-') and out.params:
+        elif after_param and not arg.startswith('-'):
             _continue_param(out, arg)
+            continue
+        after_param = inside and arg in ('-p', '--param')
     return out
 
 

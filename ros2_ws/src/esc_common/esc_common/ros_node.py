@@ -2,11 +2,16 @@
 
 The only module of esc_common that imports rclpy; the algorithm modules never do.
 """
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
+import contextlib
 import dataclasses
 import importlib
+import os
+from pathlib import Path
+import re
 import signal
 import sys
+import tempfile
 import threading
 import time
 import typing
@@ -14,15 +19,41 @@ from typing import Any, TypeVar
 
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
 import rclpy
+from rclpy.exceptions import ParameterException
 from rclpy.executors import SingleThreadedExecutor
+from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.signals import SignalHandlerOptions
+import yaml
 
-from esc_common.config import from_mapping, node_parameters
+from esc_common.config import constraint_text, from_mapping, node_parameters
+from esc_common.node_cli import (
+    ParameterDoc,
+    RosArgs,
+    closest_hint,
+    command_line_problem,
+    given_parameters,
+    help_text,
+    parse_ros_args,
+    static_node_name,
+    undeclared,
+    yaml_culprit,
+)
 from esc_common.topics import DIAGNOSTICS, STACK_DEPTH
+from esc_common.validation import ConfigError
 
 T = TypeVar('T')
+#: what building a node raises for a bad parameter or file: one line and exit 2
+NODE_ERRORS = (ValueError, OSError, ParameterException, yaml.YAMLError)
+STRICT_DESCRIPTION = ('refuse (exit 2) a parameter given to this node by name that it does not '
+                      'declare, instead of warning; run_stack sets it')
+STANDARD_DOCS = (ParameterDoc('strict_parameters', STRICT_DESCRIPTION),
+                 ParameterDoc('use_sim_time', 'follow /clock instead of the wall clock (rclpy)'))
+TYPE_ERROR = re.compile(r"Trying to set parameter '(?P<name>[^']*)' to '(?P<value>.*)' of type "
+                        r"'(?P<got>\w+)', expecting type '(?P<want>\w+)'")
+RANGE_ERROR = re.compile(r'Invalid parameter value \((?P<value>.*)\) for parameter\. Reason: .*'
+                         r'Min: (?P<low>[^,]+), Max: (?P<high>[^,]+), value: [^:]*: (?P<name>.+)$')
 
 
 def message_class(type_name: str) -> type:
@@ -84,11 +115,12 @@ def declare_config(node: Node, cls: type[T], package: str, filename: str,
         low, high = meta.get('low'), meta.get('high')
         ranged = kind in (float, int) and low is not None and abs(low) != float('inf') \
             and abs(high) != float('inf')
+        rule = constraint_text(meta)
         text = meta['description'] + (f' (one of {list(meta["choices"])})' if meta.get('choices')
-                                      else '')
+                                      else '') + (f' ({rule})' if rule else '')
         values[f.name] = declare(node, f.name, default, text, low if ranged else None,
                                  high if ranged else None, read_only=f.name not in mutable)
-    return from_mapping(cls, values, f'{node.get_name()} parameters')
+    return from_mapping(cls, values, '')
 
 
 class Diagnostics:
@@ -165,36 +197,169 @@ def make_executor():
         return SingleThreadedExecutor()
 
 
+def _declared_names(node: Node) -> list[str]:
+    return list(node.list_parameters([], 0).names)
+
+
+def check_parameter_names(node: Node, ros: RosArgs) -> None:
+    """Warn about every parameter given to this node by name that it does not declare,
+    with the closest declared name; with ``strict_parameters`` refuse it instead."""
+    strict = declare(node, 'strict_parameters', False, STRICT_DESCRIPTION)
+    given = given_parameters(ros, node.get_name(), node.get_namespace())
+    for name, close in undeclared(given, _declared_names(node)):
+        if strict:
+            raise ConfigError(f'{name}: {given[name]!r} is not a parameter of {node.get_name()}'
+                              f'{closest_hint(close)}; fix the name or remove it (strict_parameters '
+                              'refuses unknown names)')
+        node.get_logger().warn(f'parameter {name} is not declared by this node{closest_hint(close)}: '
+                               'it has no effect')
+
+
+def _type_text(kind: str) -> str:
+    """'an integer', 'a list of doubles', ... for rclpy's type name (INTEGER, DOUBLE_ARRAY)."""
+    word = kind.removesuffix('_ARRAY').lower()
+    if kind.endswith('_ARRAY'):
+        return f'a list of {word}s'
+    return f'{"an" if word[0] in "aeiou" else "a"} {word}'
+
+
+def type_error_text(name: str, value: str, got: str, want: str) -> str:
+    """One line for a parameter given with the wrong type, saying how to write it."""
+    if want == 'STRING':
+        advice = f"quote it: -p \"{name}:='{value}'\""
+        if got == 'BOOL':
+            advice += ' (YAML reads true/false/yes/no/on/off as a bool)'
+    elif want.startswith('DOUBLE') and got.startswith('INTEGER'):
+        advice = 'write numbers with a decimal point, e.g. 1.0'
+    elif want == 'BOOL':
+        advice = 'write true or false'
+    else:
+        advice = f'give {_type_text(want)}'
+    return f'{name}: {value} is {_type_text(got)}, the parameter is {_type_text(want)}; {advice}'
+
+
+def parameter_error_text(err: ParameterException, texts: dict[str, str]) -> str:
+    """rclpy's refusal of a parameter as one line; ``texts``: the -p values as typed."""
+    message = str(err)
+    found = TYPE_ERROR.search(message)
+    if found:
+        name = found['name']
+        return type_error_text(name, texts.get(name, found['value']), found['got'], found['want'])
+    found = RANGE_ERROR.search(message)
+    if found:
+        name = found['name']
+        return (f'{name}: {texts.get(name, found["value"])} is outside [{found["low"]}, '
+                f'{found["high"]}]; choose a value in that range')
+    reason, _, names = message.rpartition(': ')
+    return f'{names}: {reason}; see --help for the parameters'
+
+
+def error_text(err: Exception, ros: RosArgs, node: str, namespace: str) -> str:
+    """One line for what building a node raised for a bad parameter or file."""
+    if isinstance(err, ParameterException):
+        return parameter_error_text(err, {name: text for _, name, text in ros.params})
+    if isinstance(err, yaml.YAMLError):
+        given = given_parameters(ros, node, namespace)
+        culprit = yaml_culprit(given)
+        reason = getattr(err, 'problem', None) or 'not valid YAML'
+        if culprit:
+            return (f'{culprit}: {given[culprit]!r} is not valid YAML ({reason}); '
+                    f'write a YAML mapping, e.g. -p "{culprit}:=\'{{a.b: 1}}\'"')
+        return f'invalid YAML in a parameter ({reason}); check the string parameters'
+    return str(err)
+
+
+@contextlib.contextmanager
+def held_stderr() -> Iterator[None]:
+    """Hold back what C code writes to fd 2 inside the block; pass it on only if the
+    block succeeds (rcl logs its own lines before raising: the node's one line replaces
+    them)."""
+    sys.stderr.flush()
+    saved = os.dup(2)
+    with tempfile.TemporaryFile() as held:
+        os.dup2(held.fileno(), 2)
+        ok = False
+        try:
+            yield
+            ok = True
+        finally:
+            os.dup2(saved, 2)
+            os.close(saved)
+            if ok:
+                held.seek(0)
+                sys.stderr.write(held.read().decode(errors='replace'))
+
+
+def init_rclpy(argv: Sequence[str]) -> str:
+    """rclpy.init on ``argv`` without rclpy's signal handlers; why it failed ('' if not)."""
+    try:
+        with held_stderr():
+            rclpy.init(args=list(argv), signal_handler_options=SignalHandlerOptions.NO)
+    except _rclpy.UnknownROSArgsError as err:
+        return (f'--ros-args: unknown argument(s) {err}; remove them (ROS arguments: -p, -r, '
+                '--params-file, --log-level, ...)')
+    except (_rclpy.RCLError, _rclpy.RCLInvalidROSArgsError) as err:
+        text = re.sub(r', at [^,]*:\d+', '', str(err)).replace('failed to initialize rcl: ', '')
+        return f'{text}; check the --ros-args (see --help)'
+    return ''
+
+
+def fail(node: str, text: str) -> int:
+    """Print the one error line of a node and return its exit code (2)."""
+    print(f'[{node}] error: {text}', file=sys.stderr)
+    return 2
+
+
+def spin_node(node: Node, loop: Callable | None, stop: StopFlag) -> int:
+    """Spin until SIGINT/SIGTERM (or ``loop`` returns), then ``node.finish()`` if any."""
+    executor = make_executor()
+    executor.add_node(node)
+    code = 0
+    if loop is not None:
+        code = loop(node, executor, stop)
+    else:
+        while not stop.set and rclpy.ok():
+            executor.spin_once(timeout_sec=0.1)
+    finish = getattr(node, 'finish', None)
+    if finish is not None:
+        finish(executor)
+    return code
+
+
 def run_node(factory: Callable[[StopFlag], Node], args: Sequence[str] | None = None,
              loop: Callable[[Node, SingleThreadedExecutor, StopFlag], int] | None = None) -> int:
-    """Init rclpy without its signal handlers, build the node, spin until SIGINT/SIGTERM
-    (or ``loop`` returns), then let the node finish (``node.finish()`` if it has one),
-    destroy it and shut down. Returns the process exit code."""
-    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    """The whole life of a node process; ``args`` as sys.argv (program name first).
+
+    ``-h``/``--help`` prints usage, the node module's docstring and its parameters, and
+    exits 0 without starting ROS. Otherwise the command line is checked, rclpy initialised
+    without its signal handlers, the node built, its parameter names checked, and it spins
+    until SIGINT/SIGTERM (or ``loop`` returns), finishes (``node.finish()`` if it has one),
+    is destroyed and rclpy shut down. A bad parameter, parameters file or argument gives
+    one line ``[<node>] error: <parameter>: <value> <what is wrong>; <what to do>`` and
+    exit 2. Returns the process exit code."""
+    argv = list(sys.argv if args is None else args)
+    ros = parse_ros_args(argv[1:])
+    name = ros.remaps.get('__node') or static_node_name(factory, Path(argv[0]).stem)
+    if ros.wants_help:
+        print(help_text(factory, factory.__module__.split('.')[0], Path(argv[0]).name, STANDARD_DOCS))
+        return 0
+    problem = command_line_problem(ros, name) or init_rclpy(argv)
+    if problem:
+        return fail(name, problem)
     stop = StopFlag()
     stop.install()
     node = None
-    code = 0
     try:
         node = factory(stop)
-        executor = make_executor()
-        executor.add_node(node)
-        if loop is not None:
-            code = loop(node, executor, stop)
-        else:
-            while not stop.set and rclpy.ok():
-                executor.spin_once(timeout_sec=0.1)
-        finish = getattr(node, 'finish', None)
-        if finish is not None:
-            finish(executor)
-    except ValueError as err:   # configuration errors name the field and the value
-        print(f'[{node.get_name() if node else "node"}] error: {err}', file=sys.stderr)
-        code = 2
+        check_parameter_names(node, ros)
+        return spin_node(node, loop, stop)
+    except NODE_ERRORS as err:      # configuration errors: one line naming the parameter
+        return fail(node.get_name() if node else name,
+                    error_text(err, ros, name, ros.remaps.get('__ns', '/')))
     finally:
         if node is not None:
             node.destroy_node()
         rclpy.try_shutdown()
-    return code
 
 
 class TimingLog:
@@ -213,43 +378,3 @@ class TimingLog:
         if self.path and self.rows:
             with open(self.path, 'w') as f:
                 f.write('step,received,published,processing\n' + '\n'.join(self.rows) + '\n')
-
-
-class StepInputs:
-    """Inputs of a step-driven node, keyed by the step counter of the messages.
-
-    ``ready(step)`` tells whether every required topic has its message for ``step``;
-    ``newest(topic, before)`` the newest message of a topic with a step below ``before``.
-    Old steps are dropped so the memory stays bounded.
-    """
-
-    def __init__(self, keep: int = 200) -> None:
-        self.keep = keep
-        self.by_topic: dict[str, dict[int, Any]] = {}
-        self.arrival: dict[int, float] = {}
-
-    def add(self, topic: str, step: int, value: Any) -> None:
-        table = self.by_topic.setdefault(topic, {})
-        table[step] = value
-        self.arrival.setdefault(step, time.time())
-        if len(table) > self.keep:
-            for old in sorted(table)[:len(table) - self.keep]:
-                del table[old]
-        if len(self.arrival) > self.keep:
-            for old in sorted(self.arrival)[:len(self.arrival) - self.keep]:
-                del self.arrival[old]
-
-    def get(self, topic: str, step: int) -> Any:
-        return self.by_topic.get(topic, {}).get(step)
-
-    def newest(self, topic: str, before: int) -> Any:
-        table = self.by_topic.get(topic, {})
-        steps = [s for s in table if s < before]
-        return table[max(steps)] if steps else None
-
-    def pending(self, topic: str, after: int) -> list[int]:
-        return sorted(s for s in self.by_topic.get(topic, {}) if s > after)
-
-    def age(self, step: int) -> float:
-        """Wall time since the first input of ``step`` arrived."""
-        return time.time() - self.arrival.get(step, time.time())

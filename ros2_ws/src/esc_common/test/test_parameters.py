@@ -69,6 +69,8 @@ def test_a_value_the_shell_split_is_joined_and_reported():
     ros = parse_ros_args(['--ros-args', '-p', 'scenario_overrides:={driver.steering.amplitude_deg:',
                           '180}'])
     assert ros.params == [('', 'scenario_overrides', '{driver.steering.amplitude_deg: 180}')]
+    assert parse_ros_args(['--ros-args', '-p', 'a:=1', '--params-file', 'f.yaml', 'b']).params == [
+        ('', 'a', '1')]                        # a stray word after another rule: rcl reports it
     problem = value_problem('scenario_overrides', ros.params[0][2], split=True)
     assert "-p \"scenario_overrides:='{driver.steering.amplitude_deg: 180}'\"" in problem
 

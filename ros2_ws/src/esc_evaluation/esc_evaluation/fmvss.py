@@ -28,6 +28,7 @@ import numpy as np  # noqa: E402
 from esc_evaluation import fmvss126 as f  # noqa: E402
 from esc_evaluation.runs import RunData, execute, load, vehicle_argument  # noqa: E402
 from esc_plant_sim.scenario import load_scenario  # noqa: E402
+from esc_supervisor.supervisor import VARIANTS  # noqa: E402
 
 SIS, SWD = 'fmvss126_slowly_increasing_steer', 'fmvss126_sine_with_dwell'
 
@@ -67,7 +68,8 @@ def plot(results: list[dict], a_deg: float, path: Path, title: str) -> None:
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument('--variant', default='proposed', help="ESC variant, or 'none'")
+    parser.add_argument('--variant', default='proposed', choices=(*VARIANTS, 'none'),
+                        help="ESC variant, or 'none'")
     parser.add_argument('--offline', action='store_true', help='no ROS graph (faster)')
     parser.add_argument('--vehicle', help="vehicle name or YAML path (default: the scenarios' "
                                           'd_class_sedan)')

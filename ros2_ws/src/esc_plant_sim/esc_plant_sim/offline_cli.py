@@ -4,6 +4,7 @@
 """
 import argparse
 import json
+from pathlib import Path
 import sys
 
 import numpy as np
@@ -28,12 +29,18 @@ def summary(rec: Recording) -> dict:
 
 
 def parse_overrides(items: list[str]) -> dict:
+    """``--set dotted.key=value`` items as a mapping (values YAML)."""
     out = {}
     for item in items:
         key, sep, value = item.partition('=')
         if not sep:
             raise ConfigError(f'--set {item!r}: use dotted.key=value')
-        out[key] = yaml.safe_load(value)
+        try:
+            out[key] = yaml.safe_load(value)
+        except yaml.YAMLError as err:
+            reason = getattr(err, 'problem', None) or err
+            raise ConfigError(f'--set {item!r}: {value!r} is not valid YAML ({reason}); '
+                              'quote it, e.g. --set "a.b=[1, 2]"') from err
     return out
 
 
@@ -47,10 +54,12 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument('--bag', help='write sensors and ground truth to this new bag directory')
     parser.add_argument('--plot', help='write a PNG of the run')
     args = parser.parse_args(argv)
+    if args.bag and Path(args.bag).exists():
+        parser.error(f'--bag {args.bag} exists already: choose another or delete it')
     try:
         plant = make_plant(args.scenario, args.vehicle, args.rate,
                            overrides=parse_overrides(args.set))
-    except ConfigError as err:
+    except ValueError as err:          # ConfigError, or a rate that is no multiple of 50 Hz
         print(f'offline_run: {err}', file=sys.stderr)
         return 2
     rec = run(plant)
