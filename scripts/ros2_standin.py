@@ -67,7 +67,12 @@ VALUE_FIELDS = {1: 'bool_value', 2: 'integer_value', 3: 'double_value', 4: 'stri
 
 
 class ParamError(Exception):
-    """A `ros2 param` failure; the message is the one line to print (exit 1)."""
+    """A `ros2 param` failure; the message is the one line to print, ``code`` the exit
+    code (1; 2 for a malformed command)."""
+
+    def __init__(self, message: str, code: int = 1) -> None:
+        super().__init__(message)
+        self.code = code
 
 
 def param_args(argv: list[str]) -> tuple[str, str, list[str], float]:
@@ -78,11 +83,11 @@ def param_args(argv: list[str]) -> tuple[str, str, list[str], float]:
         try:
             timeout = float(argv[at + 1])
         except (IndexError, ValueError):
-            raise ParamError('--timeout needs a number of seconds') from None
+            raise ParamError('--timeout needs a number of seconds', 2) from None
         argv = argv[:at] + argv[at + 2:]
     if not argv or argv[0] not in PARAM_VERBS or len(argv) != PARAM_VERBS[argv[0]] + 2:
         raise ParamError(f'usage: ros2 param {{{"|".join(PARAM_VERBS)}}} <node> [name] [value]; '
-                         'see ros2 --help')
+                         'see ros2 --help', 2)
     node = argv[1] if argv[1].startswith('/') else f'/{argv[1]}'
     return argv[0], node, argv[2:], timeout
 
@@ -207,7 +212,7 @@ def param_verb(client: ParameterClient, verb: str, rest: list[str]) -> list[str]
 
 def param(argv: list[str]) -> int:
     """`ros2 param list/get/set/describe <node> [name] [value]`; exit 1 with one line on
-    failure (node not found, no such parameter, refused value)."""
+    failure (node not found, no such parameter, refused value), 2 for a malformed command."""
     try:
         verb, node, rest, timeout = param_args(argv)
         client = ParameterClient(node, timeout)
@@ -217,7 +222,7 @@ def param(argv: list[str]) -> int:
             client.close()
     except ParamError as err:
         print(f'ros2 param: {err}', file=sys.stderr)
-        return 1
+        return err.code
     except KeyboardInterrupt:
         return 130
     return 0
