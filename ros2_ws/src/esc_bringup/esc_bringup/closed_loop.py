@@ -10,7 +10,7 @@ from typing import Any
 
 import numpy as np
 
-from esc_bringup.pipeline import EscPipeline, PipelineOutput
+from esc_bringup.pipeline import EscPipeline, PipelineOutput, plant_target
 from esc_common import metrics
 from esc_plant_sim.offline import Recording, make_plant, run
 from esc_supervisor.supervisor import VARIANTS
@@ -41,7 +41,7 @@ def run_closed_loop(scenario: str, variant: str | None = 'proposed', vehicle: st
         if out is None:
             return None
         outputs.append(out)
-        return None if out.brakes.safe_state else out.brakes.pressure
+        return plant_target(out.brakes)
     rec = run(plant, controller)
     return ClosedLoopRun(rec, outputs)
 

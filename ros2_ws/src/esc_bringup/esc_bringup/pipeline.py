@@ -26,6 +26,7 @@ from esc_common.vehicle import VehicleParams, load_vehicle
 from esc_coordinator.coordinator import Coordinator, CoordinatorConfig
 from esc_estimators.state_estimator import EstimatorConfig, VehicleStateEstimator
 from esc_estimators.tire_identifier import IdentifierConfig, TireIdentifier
+from esc_plant_sim.plant import MasterRelative
 from esc_supervisor.supervisor import Supervisor, SupervisorConfig
 
 
@@ -82,7 +83,16 @@ class EscPipeline:
         self.tires = self.identifier.update(state)
         return PipelineOutput(state, tires, command, brakes)
 
-    def __call__(self, sensors: SensorSample) -> np.ndarray | None:
+    def __call__(self, sensors: SensorSample) -> np.ndarray | MasterRelative | None:
         """Brake-controller interface of the offline runner (None: no command)."""
         out = self.step(sensors)
-        return None if out is None or out.brakes.safe_state else out.brakes.pressure
+        return None if out is None else plant_target(out.brakes)
+
+
+def plant_target(b: BrakeTargets) -> np.ndarray | MasterRelative | None:
+    """What the plant's hydraulics get from a BrakeCommand: nothing in the safe state,
+    pressures relative to the true master cylinder when the ESC's reading of it is an
+    estimate, else the pressures."""
+    if b.safe_state:
+        return None
+    return MasterRelative(b.pressure, b.driver_pressure) if b.master_relative else b.pressure

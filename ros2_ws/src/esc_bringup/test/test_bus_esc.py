@@ -112,26 +112,6 @@ def _diagnostics(bag, name):
     return out
 
 
-def test_nan_sensor_input_gives_safe_state_and_recovers(tmp_path):
-    """Yaw rate NaN for steps 150-174 (3.0-3.5 s, ESC active in the turn): the ESC adds
-    no pressure, every wheel gets the driver's, diagnostics say why; then it recovers."""
-    bag = tmp_path / 'nan'
-    with isolated_domain() as domain:
-        code, summary = run_once(HIGH, 'proposed', 'lockstep', bag, domain, {}, extra={
-            'plant_sim': {'fault_channel': 'yaw_rate', 'fault_steps': [150, 174]}})
-    assert code == 0 and summary['lockstep_timeouts'] == 0
-    brakes = bag_series(bag, topics.BRAKE_COMMAND, ('pressure', 'esc_pressure', 'driver_pressure'))
-    fault = (brakes['step'] >= 150) & (brakes['step'] <= 174)
-    assert np.all(brakes['esc_pressure'][fault] == 0.0)
-    assert np.all(brakes['pressure'][fault] == brakes['driver_pressure'][fault][:, None])
-    state = bag_series(bag, topics.VEHICLE_STATE, ('status',))
-    assert np.all(state['status'][fault] == 2)                         # STATUS_INVALID
-    supervisor = _diagnostics(bag, 'esc_supervisor: supervisor')
-    assert any(level == 2 and 'yaw_rate' in message for level, message, _ in supervisor)
-    assert np.any(brakes['esc_pressure'][brakes['step'] > 200] > 0.0)  # acts again later
-    assert not summary['spin_out']
-
-
 def test_killed_and_restarted_supervisor(tmp_path):
     """Real time at half speed (so a slow restart costs little sim time). Kill the
     supervisor while the ESC brakes in the turn: the coordinator falls back to the

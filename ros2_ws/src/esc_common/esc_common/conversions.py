@@ -46,6 +46,7 @@ def state_to_msg(s: StateEstimate, stamp: Time) -> VehicleState:
     msg = VehicleState(version=VehicleState.VERSION, step=int(s.step), status=int(s.status),
                        status_reason=s.status_reason, sensor_faults=int(s.sensor_faults),
                        sensor_faults_latched=int(s.sensor_faults_latched),
+                       degraded_causes=int(s.degraded_causes),
                        master_cylinder_pressure=float(s.master_cylinder_pressure))
     msg.header.stamp = stamp
     msg.header.frame_id = 'base_link'
@@ -70,6 +71,7 @@ def state_from_msg(msg: VehicleState) -> StateEstimate:
         slip_ratio=np.array(msg.slip_ratio, dtype=float),
         slip_angle=np.array(msg.slip_angle, dtype=float), sensor_faults=int(msg.sensor_faults),
         sensor_faults_latched=int(msg.sensor_faults_latched),
+        degraded_causes=int(msg.degraded_causes),
         master_cylinder_pressure=msg.master_cylinder_pressure,
         brake_pressure=np.array(msg.brake_pressure, dtype=float))
 
@@ -116,7 +118,7 @@ def command_from_msg(msg: YawMomentCommand) -> YawMoment:
 def brakes_to_msg(b: BrakeTargets, stamp: Time) -> BrakeCommand:
     msg = BrakeCommand(version=BrakeCommand.VERSION, step=int(b.step),
                        driver_pressure=float(b.driver_pressure), esc_active=b.esc_active,
-                       safe_state=bool(b.safe_state))
+                       safe_state=bool(b.safe_state), master_relative=bool(b.master_relative))
     msg.header.stamp = stamp
     msg.pressure = np.asarray(b.pressure, dtype=float)
     msg.esc_pressure = np.asarray(b.esc_pressure, dtype=float)

@@ -3,7 +3,7 @@
 The cores take and return these; the nodes convert them to and from messages.
 """
 from dataclasses import dataclass, field
-from enum import IntEnum
+from enum import IntEnum, IntFlag
 
 import numpy as np
 
@@ -39,6 +39,19 @@ class StateStatus(IntEnum):
     INVALID = 2
 
 
+class Degraded(IntFlag):
+    """Why a state is DEGRADED (VehicleState.degraded_causes)."""
+
+    SENSOR = 1          # a sensor channel is substituted or held (sensor_faults)
+    LOW_SPEED = 2       # v_x below the estimator's min_speed
+    CONVERGING = 4      # the lateral observer has not converged since a (re)start
+    REINITIALISED = 8   # a state left its bounds in this step and was re-initialised
+
+
+#: sensor signals the lateral state (v_y, slip angles, axle forces) is built from
+LATERAL_SIGNALS = BIT['ay'] | BIT['yaw_rate'] | BIT['steering_wheel_angle']
+
+
 @dataclass
 class StateEstimate:
     """VehicleState: estimated vehicle state (SI, ISO 8855, wheels FL FR RL RR)."""
@@ -64,6 +77,7 @@ class StateEstimate:
     slip_angle: np.ndarray
     sensor_faults: int = 0                 # bit mask of sensor signals not believed
     sensor_faults_latched: int = 0         # bit mask of signals latched faulty
+    degraded_causes: int = 0               # Degraded flags (0 when OK)
     master_cylinder_pressure: float = 0.0  # Pa, believed driver demand
     brake_pressure: np.ndarray = field(default_factory=lambda: np.zeros(4))  # Pa, believed
 
@@ -127,6 +141,8 @@ class BrakeTargets:
     slip_limited: np.ndarray = field(default_factory=lambda: np.zeros(4, dtype=bool))
     safe_state: bool = False        # no usable input: no ESC, the plant applies the driver's
     reason: str = ''                # why the safe state
+    master_relative: bool = False   # driver_pressure is an estimate: the hydraulics apply
+                                    # pressure + (true master-cylinder - driver_pressure)
 
     @property
     def esc_active(self) -> bool:

@@ -16,7 +16,7 @@ import numpy as np
 
 from esc_common import brush_tire
 from esc_common.config import spec
-from esc_common.signals import BrakeTargets, StateEstimate, StateStatus, TireEstimate, YawMoment
+from esc_common.signals import BIT, BrakeTargets, StateEstimate, StateStatus, TireEstimate, YawMoment
 from esc_common.vehicle import VehicleParams
 from esc_common.vehicle_geometry import moment_arms, positions
 from esc_coordinator.allocation import WheelModel, allocate, wheel_model
@@ -132,4 +132,5 @@ class Coordinator:
             target = np.clip(target, self.previous - step, self.previous + step)
         target = np.clip(target, 0.0, cfg.max_pressure)
         self.previous = target.copy()
-        return BrakeTargets(command.step, target, esc, driver, limited)
+        return BrakeTargets(command.step, target, esc, driver, limited,
+                            master_relative=bool(s.sensor_faults & BIT['master_cylinder_pressure']))

@@ -33,17 +33,20 @@ Every signal of a SensorSample is checked before the estimator believes it:
 
 What replaces a faulty channel (the estimator never uses a flagged value):
 - ``yaw_rate``: substituted by the free-rolling axle's wheel yaw rate, else by a braked
-  axle's (slip-corrected), else by (a_y - v_y') / v_x with the estimator's v_y rate;
+  axle's (slip-corrected, linear range), else held for at most ``hold_max_s`` (a / v_x
+  based substitute would integrate the estimator's own v_y rate and diverge), then
+  passive;
   passive (INVALID) if neither reference is available.
 - ``ay``: substituted by the tire-model lateral acceleration (estimator's own forces).
 - ``ax``: substituted by the derivative of the free wheels' speed, else held.
 - ``wheel_speed[i]``: substituted by the speed the wheel would have rolling free at the
   estimated v_x (no slip); excluded from the v_x correction.
 - ``brake_pressure[i]``: substituted by the master-cylinder pressure.
-- ``master_cylinder_pressure``: unknown (NaN; the driver's demand cannot be inferred from
-  wheel pressures the ESC modulates itself, and a held value hides a driver who brakes
-  harder): the state stays usable, the coordinator goes to its safe state, and the
-  plant's passive hydraulics apply the true master-cylinder pressure.
+- ``master_cylinder_pressure``: held for at most ``hold_max_s`` as an estimate; the
+  coordinator then commands *relative* to the master cylinder (BrakeCommand
+  ``master_relative``: the hydraulics apply its pressures plus the difference between the
+  true and the assumed master-cylinder pressure), so a driver who brakes harder or less
+  during the fault is still obeyed; after ``hold_max_s`` unknown (NaN): safe state.
 - ``steering_wheel_angle``, ``engine_torque``: held at the last plausible value for at
   most ``hold_max_s``, then passive (INVALID).
 """
@@ -154,6 +157,7 @@ class SensorMonitor:
         self._steady_since: float | None = None
         self._fz = np.asarray(vehicle.static_loads(), dtype=float)
         self._mu = vehicle.mu_prior
+        self._yaw_out: float | None = None      # the yaw rate handed on last step
         self._steer_gradient = vehicle.mass * (
             vehicle.lr / vehicle.cornering_stiffness_front
             - vehicle.lf / vehicle.cornering_stiffness_rear) / vehicle.wheelbase
@@ -166,14 +170,14 @@ class SensorMonitor:
         self._wheel_acc = 0.0
         self._rolling = ()
         self._steady_since = None
+        self._yaw_out = None
 
     # ---- per step ------------------------------------------------------------------------
     def check(self, s: SensorSample, vx: float | None, yaw_acceleration: float,
-              model_ay: float | None, mu: float, vy_rate: float = 0.0,
-              fz: np.ndarray | None = None) -> MonitorResult:
+              model_ay: float | None, mu: float, fz: np.ndarray | None = None) -> MonitorResult:
         """Check sample ``s`` given the estimator's previous v_x, r_dot, its tire-model
-        a_y (None before the first step), the identified mu, its v_y rate and wheel loads
-        (None: static); return the believed sample."""
+        a_y (None before the first step), the identified mu and its wheel loads (None:
+        static); return the believed sample."""
         self._fz = np.asarray(self.v.static_loads() if fz is None else fz, dtype=float)
         self._mu = mu
         values = self._values(s)
@@ -183,7 +187,7 @@ class SensorMonitor:
             confirmed = self._cross_checks(s, values, failures, vx, yaw_acceleration, mu)
         for name, reason in failures.items():
             self._debounce(name, reason, values[name], s.time, name in confirmed)
-        return self._substitute(s, values, vx, model_ay, vy_rate)
+        return self._substitute(s, values, vx, model_ay)
 
     @staticmethod
     def _values(s: SensorSample) -> dict[str, float]:
@@ -378,7 +382,7 @@ class SensorMonitor:
 
     # ---- substitution -----------------------------------------------------------------
     def _substitute(self, s: SensorSample, values: dict[str, float], vx: float | None,
-                    model_ay: float | None, vy_rate: float) -> MonitorResult:
+                    model_ay: float | None) -> MonitorResult:
         faulty = latched = 0
         reasons: dict[str, str] = {}
         passive: list[str] = []
@@ -389,11 +393,16 @@ class SensorMonitor:
             if sig.latched:
                 latched |= BIT[name]
         if not faulty:
+            self._yaw_out = float(s.yaw_rate)
             return MonitorResult(s, 0, latched)
         out = dict(values)
         good = {n: not self.signals[n].faulty for n in SIGNALS}
         if not good['master_cylinder_pressure']:
-            out['master_cylinder_pressure'] = math.nan     # unknown: the coordinator is passive
+            sig = self.signals['master_cylinder_pressure']
+            held = sig.last_good is not None and s.time - sig.last_good_time <= self.cfg.hold_max_s
+            # an estimate the coordinator commands relative to (the plant's hydraulics add
+            # the true pressure's difference); unknown (NaN, safe state) after hold_max_s
+            out['master_cylinder_pressure'] = sig.last_good if held else math.nan
         for name in HELD:
             if good[name]:
                 continue
@@ -413,12 +422,14 @@ class SensorMonitor:
                 out[f'wheel_speed[{i}]'] = vx / self.v.wheel_radius
         if not good['yaw_rate']:
             r_wheel = self._wheel_yaw_rate(s, out, good, braked=True)
+            sig = self.signals['yaw_rate']
             if r_wheel is not None:
                 out['yaw_rate'] = r_wheel
-            elif good['ay'] and vx is not None and vx > MIN_CHECK_SPEED:
-                out['yaw_rate'] = (out['ay'] - vy_rate) / vx       # v_y' = a_y - r v_x
+            elif self._yaw_out is not None and s.time - sig.last_good_time <= self.cfg.hold_max_s:
+                out['yaw_rate'] = self._yaw_out                   # hold the last believed r
             else:
-                passive.append(f'yaw_rate faulty ({self.signals["yaw_rate"].reason}), no reference')
+                passive.append(f'yaw_rate faulty ({sig.reason}), no reference')
+        self._yaw_out = out['yaw_rate']
         if not good['ay']:
             if model_ay is None:
                 passive.append('ay faulty before the tire model has a state')

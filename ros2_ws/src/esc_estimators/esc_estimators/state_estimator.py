@@ -39,7 +39,7 @@ import numpy as np
 
 from esc_common import brush_tire
 from esc_common.config import spec
-from esc_common.signals import BIT, SIGNALS, SensorSample, StateEstimate, StateStatus, TireEstimate
+from esc_common.signals import BIT, SIGNALS, Degraded, SensorSample, StateEstimate, StateStatus, TireEstimate
 from esc_common.vehicle import GRAVITY, VehicleParams
 from esc_common.vehicle_geometry import moment_arms, positions, steer_angles, wheel_velocities
 from esc_estimators.filters import FilteredDerivative
@@ -99,7 +99,6 @@ class VehicleStateEstimator:
         self._init_vy = True
         self._model_ay: float | None = None
         self._rdot = 0.0
-        self._vy_rate = 0.0
         self._fz: np.ndarray | None = None
         self._faulty = 0
         self.last_monitor: MonitorResult | None = None
@@ -138,7 +137,7 @@ class VehicleStateEstimator:
     def update(self, raw: SensorSample, tires: TireEstimate) -> StateEstimate:
         v, cfg, dt = self.v, self.cfg, self.cfg.period
         checked = self.monitor.check(raw, self.vx, self._rdot, self._model_ay, tires.mu,
-                                     self._vy_rate, self._fz)
+                                     self._fz)
         self.last_monitor = checked
         if checked.passive:
             self.reset()
@@ -201,18 +200,22 @@ class VehicleStateEstimator:
             self.vy = vy_model if weight > 0.0 and math.isfinite(vy_model) else 0.0
         self._trust += weight * dt
 
-        status, reason = StateStatus.OK, ''
+        causes, reasons = 0, []
         if checked.faulty:
-            status = StateStatus.DEGRADED
-            reason = 'sensor fault, substituted: ' + ', '.join(
-                f'{n} ({why})' for n, why in checked.reasons.items())
-        elif vx < cfg.min_speed:
-            status, reason = StateStatus.DEGRADED, f'low speed v_x = {vx:.2f} m/s'
-        elif self._trust < cfg.convergence_s - 1e-9:
-            status, reason = StateStatus.DEGRADED, (
-                f'observer converging ({self._trust:.2f} of {cfg.convergence_s:.2f} s trusted)')
+            causes |= Degraded.SENSOR
+            reasons.append('sensor fault, substituted: ' + ', '.join(
+                f'{n} ({why})' for n, why in checked.reasons.items()))
+        if vx < cfg.min_speed:
+            causes |= Degraded.LOW_SPEED
+            reasons.append(f'low speed v_x = {vx:.2f} m/s')
+        if self._trust < cfg.convergence_s - 1e-9:
+            causes |= Degraded.CONVERGING
+            reasons.append(f'observer converging ({self._trust:.2f} of {cfg.convergence_s:.2f} s trusted)')
         if notes:
-            status, reason = StateStatus.DEGRADED, '; '.join([*notes, reason] if reason else notes)
+            causes |= Degraded.REINITIALISED
+            reasons = notes + reasons
+        status = StateStatus.DEGRADED if causes else StateStatus.OK
+        reason = '; '.join(reasons)
 
         beta = math.atan2(self.vy, max(vx, V_MIN))
         beta_dot = self._beta_rate.update(beta)
@@ -221,7 +224,6 @@ class VehicleStateEstimator:
         slip_ratio = (s.wheel_speed * rw - vcx) / ref
         slip_angle = np.arctan2(-vcy, ref)
         self._rdot = rdot
-        self._vy_rate = vx * beta_dot
         self._fz = fz
         self._model_ay = self._tire_model_ay(delta, fx, fz, slip_ratio, slip_angle, tires)
         return StateEstimate(
@@ -229,7 +231,7 @@ class VehicleStateEstimator:
             beta=beta, beta_dot=beta_dot, yaw_rate=r, yaw_acceleration=rdot, ax=ax, ay=ay,
             steer_angle=delta, fx=fx, fy_front=fy_front, fy_rear=fy_rear, fz=fz,
             slip_ratio=slip_ratio, slip_angle=slip_angle, sensor_faults=checked.faulty,
-            sensor_faults_latched=checked.latched,
+            sensor_faults_latched=checked.latched, degraded_causes=causes,
             master_cylinder_pressure=s.master_cylinder_pressure,
             brake_pressure=np.array(s.brake_pressure, dtype=float))
 

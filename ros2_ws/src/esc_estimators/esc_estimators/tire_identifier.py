@@ -33,7 +33,14 @@ import math
 import numpy as np
 
 from esc_common.config import spec
-from esc_common.signals import StateEstimate, StateStatus, TireEstimate, prior_tires
+from esc_common.signals import (
+    LATERAL_SIGNALS,
+    Degraded,
+    StateEstimate,
+    StateStatus,
+    TireEstimate,
+    prior_tires,
+)
 from esc_common.vehicle import VehicleParams
 
 
@@ -110,6 +117,16 @@ class AxleIdentifier:
         return taught
 
 
+def lateral_quantities_trusted(state: StateEstimate) -> bool:
+    """The state's slip angles and axle forces may be learnt from: OK, or DEGRADED only
+    because a channel the lateral state is not built from is substituted (a_x, a wheel
+    speed or pressure, engine torque, master-cylinder pressure)."""
+    if state.status == StateStatus.OK:
+        return True
+    return state.status == StateStatus.DEGRADED and state.degraded_causes == Degraded.SENSOR \
+        and not state.sensor_faults & LATERAL_SIGNALS
+
+
 class TireIdentifier:
     """C_f, C_r, mu from estimated axle forces and slips; ``update`` once per step."""
 
@@ -127,10 +144,11 @@ class TireIdentifier:
         """Learn from one state estimate; returns the estimate for the next step."""
         cfg = self.cfg
         excited = False
-        usable = state.status == StateStatus.OK and state.vx >= cfg.min_speed
+        lateral_ok = lateral_quantities_trusted(state)
+        usable = lateral_ok and state.vx >= cfg.min_speed
         slip = np.array([0.5 * (state.slip_angle[0] + state.slip_angle[1]),
                          0.5 * (state.slip_angle[2] + state.slip_angle[3])])
-        if state.status == StateStatus.OK and np.all(np.isfinite(slip)):
+        if lateral_ok and np.all(np.isfinite(slip)):
             tau = self.v.relaxation_length / max(state.vx, 0.5)
             self.lagged_slip += (1.0 - math.exp(-cfg.period / tau)) * (slip - self.lagged_slip)
         for axle, alpha, fy, fz, fx in (

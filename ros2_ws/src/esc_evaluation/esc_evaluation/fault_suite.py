@@ -15,7 +15,8 @@ figure of the table is computed from the bags, against the fault-free run's bag:
   different paths and the recovery measure applies), the largest |M_z| of a step whose
   M_z has the opposite sign of the fault-free run's in that step (limit 200 N m);
 - pressures: every commanded wheel pressure finite, >= 0 and <= max_pressure;
-- driver pressure delivered: steps where a wheel's commanded pressure is below the true
+- driver pressure delivered: steps where a wheel's applied pressure (the command, plus the
+  true master cylinder's difference for a master-relative command) is below the true
   master-cylinder pressure (by more than 0.5 bar) while the wheel's true slip has not
   exceeded the slip limiter's threshold in the last 0.5 s (safe-state steps count as
   delivered: the plant applies the master-cylinder pressure in them);
@@ -128,7 +129,8 @@ def read(bag: Path) -> Series:
                   truth['slip_ratio'], truth['master_cylinder_pressure'],
                   bag_series(bag, topics.VEHICLE_STATE, ('beta', 'vx', 'status', 'sensor_faults')),
                   bag_series(bag, topics.YAW_MOMENT, ('mz',)),
-                  bag_series(bag, topics.BRAKE_COMMAND, ('pressure', 'safe_state')))
+                  bag_series(bag, topics.BRAKE_COMMAND, ('pressure', 'safe_state', 'master_relative',
+                                                         'driver_pressure')))
 
 
 def _by_step(series: dict[str, np.ndarray], name: str, steps: int, fill: float) -> np.ndarray:
@@ -158,7 +160,11 @@ def evaluate(case: Case, run: Series, clean: Series, coordinator: CoordinatorCon
     slipping = np.zeros_like(run.slip, dtype=bool)
     for k in range(n):
         slipping[k] = np.any(run.slip[max(0, k - 25):k + 1] < -coordinator.abs_slip_threshold, axis=0)
-    short = (pressure < run.master[:, None] - 0.5e5) & ~slipping & ~safe[:, None]
+    # what the hydraulics apply: relative commands get the true master cylinder's difference
+    relative = _by_step(run.brakes, 'master_relative', n, 0.0) > 0.5
+    assumed = _by_step(run.brakes, 'driver_pressure', n, 0.0)
+    applied = pressure + np.where(relative, run.master - assumed, 0.0)[:, None]
+    short = (applied < run.master[:, None] - 0.5e5) & ~slipping & ~safe[:, None]
     window = (run.time >= fault['start_s'] - 1e-9) & (run.time < fault['end_s'] - 1e-9)
     flags = _by_step(run.state, 'sensor_faults', n, 0.0) > 0
     missing = _by_step(run.state, 'step', n, -1.0) < 0          # no state published (rejected)

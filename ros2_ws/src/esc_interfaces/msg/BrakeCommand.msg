@@ -1,5 +1,5 @@
 # Wheel brake pressure targets from the coordinator (paper Sec. VI, eq. 38).
-uint16 VERSION=2
+uint16 VERSION=3
 uint8 FL=0
 uint8 FR=1
 uint8 RL=2
@@ -14,5 +14,9 @@ float64[4] esc_pressure         # Pa, ESC share before slip limiting
 float64 driver_pressure         # Pa, master-cylinder pressure the targets include
 bool[4] slip_limited            # wheel pressure reduced by the slip limiter
 bool esc_active                 # any ESC pressure requested
-bool safe_state                 # no vehicle state or yaw-moment command for this step in time:
-                                # driver pressure only, no ESC (coordinator input_timeout_s)
+bool safe_state                 # no usable input for this step (missing in time, invalid or
+                                # non-finite): no ESC; the plant applies the true
+                                # master-cylinder pressure (passive hydraulics)
+bool master_relative            # driver_pressure is the ESC's estimate (its master-cylinder
+                                # sensor is faulty): the plant applies pressure +
+                                # (true master-cylinder pressure - driver_pressure)

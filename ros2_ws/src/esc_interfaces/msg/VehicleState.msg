@@ -39,5 +39,10 @@ float64[4] slip_angle           # rad, alpha, positive gives positive (leftward)
 # wheel_speed[0..3], brake_pressure[0..3]
 uint32 sensor_faults            # signals not believed in this sample (substituted or held)
 uint32 sensor_faults_latched    # signals latched faulty for the rest of the drive (telltale)
+uint8 DEGRADED_SENSOR=1         # degraded_causes bits: a channel substituted or held,
+uint8 DEGRADED_LOW_SPEED=2      #   v_x below min_speed,
+uint8 DEGRADED_CONVERGING=4     #   lateral observer converging after a (re)start,
+uint8 DEGRADED_REINITIALISED=8  #   a state re-initialised from its bounds in this step
+uint8 degraded_causes
 float64 master_cylinder_pressure  # Pa, believed driver brake demand
 float64[4] brake_pressure       # Pa, believed wheel pressures

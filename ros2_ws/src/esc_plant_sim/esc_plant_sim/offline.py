@@ -17,12 +17,12 @@ import numpy as np
 from esc_common.signals import SensorSample
 from esc_common.vehicle import load_vehicle
 from esc_plant_sim.faults import Fault
-from esc_plant_sim.plant import Plant, TruthSample
+from esc_plant_sim.plant import MasterRelative, Plant, TruthSample
 from esc_plant_sim.plant_model import build_plant_model
 from esc_plant_sim.scenario import Scenario, load_scenario
 from esc_plant_sim.sensors import SensorNoise
 
-BrakeController = Callable[[SensorSample], np.ndarray | None]
+BrakeController = Callable[[SensorSample], 'np.ndarray | MasterRelative | None']
 
 
 @dataclass
@@ -84,7 +84,8 @@ def run(plant: Plant, controller: BrakeController | None = None,
         if plant.done:
             break
         target = control(controller, deliveries, plant.step_index) if controller else None
-        commands.append(np.full(4, np.nan) if target is None else np.asarray(target, float))
+        commands.append(np.full(4, np.nan) if target is None else np.asarray(
+            target.pressure if isinstance(target, MasterRelative) else target, float))
         plant.advance(target)
         if progress and plant.step_index % 50 == 0:
             progress(plant.time / plant.scenario.duration)

@@ -67,6 +67,17 @@ class TruthSample:
     distance: float
 
 
+@dataclass(frozen=True)
+class MasterRelative:
+    """Brake targets made with an estimate of the driver's demand (the ESC's master-cylinder
+    sensor is faulty): the hydraulics apply ``pressure + (true master-cylinder pressure -
+    assumed_master)``, so the driver's braking reaches the wheels whatever the ESC assumed
+    (the pump builds on top of the master cylinder)."""
+
+    pressure: np.ndarray
+    assumed_master: float
+
+
 class Plant:
     """Vehicle + driver + road of one scenario; ``faults`` are applied after the
     scenario's own, their noise seeded by the sensor noise's seed."""
@@ -171,7 +182,7 @@ class Plant:
         call once per step with the sensor sample of :meth:`sample`."""
         return self.injector.deliveries(sensor) if self.injector else [sensor]
 
-    def advance(self, brake_target: np.ndarray | None = None) -> None:
+    def advance(self, brake_target: 'np.ndarray | MasterRelative | None' = None) -> None:
         """Apply the brake target of step k (Pa per wheel, held) and move to t_{k+1}.
 
         Non-finite entries fall back to the driver's pressure for that wheel (counted in
@@ -179,6 +190,9 @@ class Plant:
         """
         cmd = self._driver_command()
         target = np.full(4, cmd.master_pressure)
+        if isinstance(brake_target, MasterRelative):
+            brake_target = np.asarray(brake_target.pressure, dtype=float) \
+                + (cmd.master_pressure - brake_target.assumed_master)
         if brake_target is not None:
             given = np.asarray(brake_target, dtype=float)
             ok = np.isfinite(given)

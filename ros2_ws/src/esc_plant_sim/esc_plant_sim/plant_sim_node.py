@@ -45,6 +45,7 @@ from esc_common.ros_node import StopFlag, declare, run_node, stack_qos
 from esc_interfaces.msg import BrakeCommand, PlantTruth, SensorData
 from esc_plant_sim.faults import check_within, describe, faults_from_text
 from esc_plant_sim.offline import make_plant
+from esc_plant_sim.plant import MasterRelative
 from esc_plant_sim.plant_messages import sensor_message, stamp, truth_message
 from esc_plant_sim.sensors import CHANNELS, SensorNoise
 
@@ -168,12 +169,14 @@ class PlantSimNode(Node):
             self.get_logger().warn(f'brake command version {msg.version} != {BrakeCommand.VERSION}: '
                                    'rebuild esc_interfaces for every node', throttle_duration_sec=1.0)
             return
-        self._commands.setdefault(msg.step, (np.array(msg.pressure, dtype=float), bool(msg.safe_state)))
+        pressure = np.array(msg.pressure, dtype=float)
+        target = MasterRelative(pressure, msg.driver_pressure) if msg.master_relative else pressure
+        self._commands.setdefault(msg.step, (target, bool(msg.safe_state)))
         self._commands_seen = True
         if self.timing_log:
             self._command_at.setdefault(msg.step, time.time())
 
-    def _command_for(self, step: int) -> np.ndarray | None:
+    def _command_for(self, step: int) -> np.ndarray | MasterRelative | None:
         """The brake target for ``step``: its command, in realtime else the newest one at
         most ``command_max_age_steps`` old; None (the driver's pressure) without one or
         in the safe state."""

@@ -1,0 +1,55 @@
+"""No false alarms: in fault-free driving the sensor monitor flags nothing and the state
+is never DEGRADED or passive, for every shipped scenario and both cars, with and without
+production-grade sensor noise (offline closed loop, the bus's cores)."""
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from esc_bringup.pipeline import EscPipeline
+from esc_common.metrics import SPIN_OUT_BETA
+from esc_common.signals import StateStatus
+from esc_plant_sim.offline import make_plant, run
+from esc_plant_sim.sensors import SensorNoise
+
+SCENARIOS = sorted(p.stem for p in (Path(__file__).resolve().parents[2] / 'esc_plant_sim'
+                                    / 'scenarios').glob('*.yaml'))
+VEHICLES = ('d_class_sedan', 'mid_size_suv')
+#: 1 sigma of production ESC sensors: 0.3 deg/s gyro, 0.05 m/s^2 accelerometers,
+#: 0.1 deg steering wheel, 0.05 rad/s wheel speed, 0.2 bar pressures, 2 N m torque
+NOISE = {'steering_wheel_angle': 0.002, 'wheel_speed': 0.05, 'engine_torque': 2.0,
+         'master_cylinder_pressure': 2e4, 'brake_pressure': 2e4, 'ax': 0.05, 'ay': 0.05,
+         'yaw_rate': 0.0052}
+#: split-mu straight braking spins the car with every ESC variant (also before the
+#: monitor existed); it is checked up to the spin-out only
+SPINS = {'split_mu_straight_brake'}
+NOISY_IN_CI = {'paper_high_mu_turn_brake', 'paper_low_mu_slalom_brake', 'mu_step_turn'}
+
+
+def flagged_steps(scenario: str, vehicle: str, noisy: bool) -> list[tuple[float, str]]:
+    plant = make_plant(scenario, vehicle, noise=SensorNoise(NOISE, {}, 7) if noisy else None)
+    pipeline = EscPipeline.from_config(plant.model.vehicle, 'proposed')
+    bad: list[tuple[float, str]] = []
+
+    def controller(sample):
+        out = pipeline.step(sample)
+        if out.state.status != StateStatus.OK or out.state.sensor_faults:
+            bad.append((out.state.time, out.state.status_reason))
+        return None if out.brakes.safe_state else out.brakes.pressure
+    rec = run(plant, controller)
+    if scenario in SPINS:
+        spin = np.flatnonzero(np.abs(rec.truth['beta']) > SPIN_OUT_BETA)
+        cut = rec.truth['time'][spin[0]] if len(spin) else math.inf
+        bad = [b for b in bad if b[0] < cut]
+    return bad
+
+
+CASES = [pytest.param(s, v, noisy, id=f'{s}-{v}-{"noisy" if noisy else "clean"}',
+                      marks=() if not noisy or s in NOISY_IN_CI else pytest.mark.slow)
+         for s in SCENARIOS for v in VEHICLES for noisy in (False, True)]
+
+
+@pytest.mark.parametrize(('scenario', 'vehicle', 'noisy'), CASES)
+def test_fault_free_driving_flags_nothing(scenario, vehicle, noisy):
+    assert flagged_steps(scenario, vehicle, noisy) == []
