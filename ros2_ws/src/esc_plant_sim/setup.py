@@ -26,6 +26,7 @@ setup(
             'plant_sim = esc_plant_sim.plant_sim_node:main',
             'recorder = esc_plant_sim.recorder_node:main',
             'offline_run = esc_plant_sim.offline_cli:main',
+            'bag_recover = esc_plant_sim.bag_recover:main',
         ],
     },
 )

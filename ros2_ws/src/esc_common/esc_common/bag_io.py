@@ -1,22 +1,56 @@
-"""rosbag2 (metadata.yaml v9 + MCAP) writing and reading of the stack's topics, via rosbags.
+"""rosbag2 (metadata.yaml v9 + MCAP) writing and reading of the stack's topics.
 
 The custom types are registered from the installed ``esc_interfaces`` .msg texts, so
-every bag carries its schemas and opens in Foxglove, PlotJuggler, ``rosbags`` and
-``mcap_ros2`` without this workspace. Reading decodes with the bag's own schemas, so a
-bag recorded with an older message version still reads after the messages changed.
+every bag carries its schemas (ros2msg, with dependencies, as rosbags generates them) and
+opens in Foxglove, PlotJuggler, ``rosbags`` and ``mcap_ros2`` without this workspace.
+Reading decodes with the bag's own schemas, so a bag recorded with an older message
+version still reads after the messages changed.
+
+Writing is crash-safe within a stated bound: ``BagWriter`` writes metadata.yaml (zero
+counts) when it opens, every schema and channel before the first chunk, and finishes a
+chunk (written to the OS, so it survives a SIGKILL of the process) as soon as its oldest
+message is ``FLUSH_AGE_S`` old, checked on every write and by ``flush_if_due()``, which the
+recorder calls from a timer. A killed bag is turned into a valid one by
+``ros2 run esc_plant_sim bag_recover <bag>``.
 """
-from collections.abc import Iterator
+from collections.abc import Iterator, Mapping, Sequence
+from dataclasses import dataclass
+from importlib.metadata import version
+import os
 from pathlib import Path
 import struct
-from typing import Any
+import time
+from typing import Any, Final
 
+from mcap.data_stream import RecordBuilder
+from mcap.records import Channel, Schema
+from mcap.well_known import MessageEncoding, Profile, SchemaEncoding
+from mcap.writer import CompressionType
+from mcap.writer import Writer as McapWriter
 from rosbags.highlevel import AnyReader
 from rosbags.interfaces import Qos, QosDurability, QosHistory, QosLiveliness, QosReliability, QosTime
-from rosbags.rosbag2 import Reader, StoragePlugin, Writer
+from rosbags.rosbag2 import Reader
+from rosbags.rosbag2.metadata import dump_qos_v9
 from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 from rosbags.typesys.store import Typestore
+import yaml
 
 from esc_common.topics import STACK_DEPTH, STACK_TOPICS
+
+#: a chunk is finished once its oldest message is this old (wall time, s)
+FLUSH_AGE_S: Final = 0.25
+#: upper bound of a chunk's uncompressed size (bytes); live recording flushes long before
+CHUNK_SIZE: Final = 1024 * 1024
+LIBRARY: Final = f'esc_common.bag_io (mcap-python {version("mcap")})'
+
+
+class _Dumper(getattr(yaml, 'CSafeDumper', yaml.SafeDumper)):
+    """libyaml's safe dumper (10x faster than PyYAML's), without anchors: every topic
+    spells out its QoS, as rosbag2 writes it."""
+
+    def ignore_aliases(self, data: Any) -> bool:
+        return True
+
 
 _STORE: Typestore | None = None
 
@@ -63,36 +97,140 @@ def offered_qos() -> list[Qos]:
                 liveliness_lease_duration=infinite, avoid_ros_namespace_conventions=False)]
 
 
-class BagWriter:
-    """Writes serialized messages of known stack topics; counts per topic."""
+@dataclass(frozen=True)
+class TopicDefinition:
+    """What a bag stores about one topic: its type, the type's ros2msg text with its
+    dependencies, its RIHS01 hash ('' if unknown) and the offered QoS profiles in
+    metadata v9 form."""
+    name: str
+    msgtype: str
+    msgdef: str
+    type_hash: str
+    offered_qos: list[dict[str, Any]]
 
-    def __init__(self, path: Path | str, topics: dict[str, str] | None = None,
+
+def definitions(topics: Mapping[str, str]) -> list[TopicDefinition]:
+    """Definitions of ``topic -> type`` from the installed types, with the stack's QoS."""
+    store = typestore()
+    qos = dump_qos_v9(offered_qos())
+    return [TopicDefinition(topic, msgtype, store.generate_msgdef(msgtype, ros_version=2)[0],
+                            store.hash_rihs01(msgtype), qos)
+            for topic, msgtype in topics.items()]
+
+
+def _channel_metadata(definition: TopicDefinition) -> dict[str, str]:
+    """MCAP channel metadata as rosbag2's MCAP storage writes it."""
+    qos = yaml.dump(definition.offered_qos, Dumper=_Dumper, default_flow_style=False).strip()
+    return {'offered_qos_profiles': qos, 'topic_type_hash': definition.type_hash}
+
+
+class BagWriter:
+    """Writes serialized messages of known topics to a new bag; counts per topic.
+
+    ``topics`` maps topic -> type (default: every stack topic) or lists the definitions
+    to record with (e.g. those of a bag being recovered). At most the messages received
+    in the last ``FLUSH_AGE_S`` plus the time to the next ``write``/``flush_if_due``
+    call are lost when the process is killed; ``close()`` writes the MCAP summary and
+    the final metadata.yaml.
+    """
+
+    def __init__(self, path: Path | str, topics: Mapping[str, str] | Sequence[TopicDefinition] | None = None,
                  custom_data: dict[str, str] | None = None) -> None:
         self.path = Path(path)
         if self.path.exists():
             raise FileExistsError(f'bag {self.path} exists already: choose another output or delete it')
-        self.path.parent.mkdir(parents=True, exist_ok=True)
-        self._writer = Writer(self.path, version=9, storage_plugin=StoragePlugin.MCAP)
-        self._writer.open()
-        self._connections: dict[str, Any] = {}
-        self.counts: dict[str, int] = {}
-        self._custom = custom_data or {}
-        store = typestore()
-        for topic, msgtype in (topics or STACK_TOPICS).items():
-            self._connections[topic] = self._writer.add_connection(
-                topic, msgtype, typestore=store, serialization_format='cdr',
-                offered_qos_profiles=offered_qos())
-            self.counts[topic] = 0
+        topics = topics or STACK_TOPICS
+        self._definitions = definitions(topics) if isinstance(topics, Mapping) else list(topics)
+        self._custom = dict(custom_data or {})
+        self._mcap = self.path / f'{self.path.name}.mcap'
+        self.counts = {d.name: 0 for d in self._definitions}
+        self._start_ns = 2**63 - 1
+        self._end_ns = 0
+        self._oldest_pending: float | None = None     # monotonic time of the oldest unflushed message
+        self.path.mkdir(parents=True)
+        self._write_metadata()                        # a killed bag still names its topics
+        self._file = self._mcap.open('xb')
+        self._writer = McapWriter(self._file, chunk_size=CHUNK_SIZE, compression=CompressionType.ZSTD)
+        self._writer.start(profile=Profile.ROS2, library=LIBRARY)
+        self._channels = self._add_channels()
+
+    def _add_channels(self) -> dict[str, int]:
+        """Register every schema and channel, and write them before any chunk (the mcap
+        Writer also puts them in its first chunk: identical records, as MCAP allows)."""
+        upfront = RecordBuilder()
+        schemas: dict[str, int] = {}
+        channels: dict[str, int] = {}
+        for d in self._definitions:
+            if d.msgtype not in schemas:
+                data = d.msgdef.encode()
+                schemas[d.msgtype] = self._writer.register_schema(d.msgtype, SchemaEncoding.ROS2, data)
+                Schema(id=schemas[d.msgtype], data=data, encoding=SchemaEncoding.ROS2,
+                       name=d.msgtype).write(upfront)
+            metadata = _channel_metadata(d)
+            channels[d.name] = self._writer.register_channel(d.name, MessageEncoding.CDR,
+                                                             schemas[d.msgtype], metadata)
+            Channel(id=channels[d.name], topic=d.name, message_encoding=MessageEncoding.CDR,
+                    metadata=metadata, schema_id=schemas[d.msgtype]).write(upfront)
+        self._file.write(upfront.end())
+        self._file.flush()
+        return channels
 
     def write(self, topic: str, cdr: bytes, timestamp_ns: int | None = None) -> None:
-        self._writer.write(self._connections[topic],
-                           stamp_of(cdr) if timestamp_ns is None else timestamp_ns, cdr)
+        """Add one message (log time = its header stamp unless given)."""
+        stamp = stamp_of(cdr) if timestamp_ns is None else timestamp_ns
+        self._writer.add_message(self._channels[topic], log_time=stamp, data=cdr, publish_time=stamp)
         self.counts[topic] += 1
+        self._start_ns = min(self._start_ns, stamp)
+        self._end_ns = max(self._end_ns, stamp)
+        if self._oldest_pending is None:
+            self._oldest_pending = time.monotonic()
+        else:
+            self.flush_if_due()
+
+    def flush_if_due(self) -> None:
+        """Write the pending chunk to the OS if its oldest message is FLUSH_AGE_S old."""
+        if self._oldest_pending is not None and time.monotonic() - self._oldest_pending >= FLUSH_AGE_S:
+            self._writer.flush()
+            self._oldest_pending = None
 
     def close(self) -> None:
-        for key, value in self._custom.items():
-            self._writer.set_custom_data(key, value)
-        self._writer.close()
+        """Finish the MCAP (rosbag2 metadata record, summary, indexes), then replace
+        metadata.yaml with the final counts."""
+        self._writer.add_metadata('rosbag2', {'serialized_metadata': yaml.dump(self._info(), Dumper=_Dumper)})
+        self._writer.finish()
+        self._file.close()
+        self._write_metadata()
+
+    def _info(self) -> dict[str, Any]:
+        """rosbag2_bagfile_information (v9) of what was written so far."""
+        count = sum(self.counts.values())
+        start = self._start_ns if count else 0
+        duration = self._end_ns - start if count else 0
+        return {
+            'version': 9,
+            'storage_identifier': 'mcap',
+            'relative_file_paths': [self._mcap.name],
+            'duration': {'nanoseconds': duration},
+            'starting_time': {'nanoseconds_since_epoch': start},
+            'message_count': count,
+            'topics_with_message_count': [
+                {'topic_metadata': {'name': d.name, 'type': d.msgtype, 'serialization_format': 'cdr',
+                                    'offered_qos_profiles': d.offered_qos,
+                                    'type_description_hash': d.type_hash},
+                 'message_count': self.counts[d.name]}
+                for d in self._definitions],
+            'compression_format': '',
+            'compression_mode': '',
+            'files': [{'path': self._mcap.name, 'starting_time': {'nanoseconds_since_epoch': start},
+                       'duration': {'nanoseconds': duration}, 'message_count': count}],
+            'custom_data': self._custom or None,
+            'ros_distro': 'jazzy',
+        }
+
+    def _write_metadata(self) -> None:
+        tmp = self.path / 'metadata.yaml.tmp'
+        tmp.write_text(yaml.dump({'rosbag2_bagfile_information': self._info()}, Dumper=_Dumper))
+        os.replace(tmp, self.path / 'metadata.yaml')
 
 
 def read_messages(path: Path | str, topics: list[str] | None = None

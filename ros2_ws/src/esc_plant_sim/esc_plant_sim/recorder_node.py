@@ -6,17 +6,28 @@ recorder falls behind for a moment. The
 log time of a message is its header stamp (sim time of the sample), which makes bags of
 the same lockstep run identical. On SIGINT/SIGTERM the node first drains what is still
 queued, then closes the bag: nothing received is lost.
+
+If the recorder process is killed instead (SIGKILL, the OOM killer), everything it
+received more than FLUSH_AGE_S + FLUSH_CHECK_S (0.35 s; stated bound 0.5 s, with the
+callback latency) of wall time before is in the file: the bag writer hands a chunk to
+the OS once its oldest message is FLUSH_AGE_S old, checked on every message and by a
+steady-clock timer, so a quiet topic is flushed too. (No fsync: an OS crash or power
+loss may lose more.) ``ros2 run esc_plant_sim bag_recover <bag>`` makes such a bag valid.
 """
 from datetime import UTC, datetime
 import json
 import time
 
+from rclpy.clock import Clock, ClockType
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 
 from esc_common import topics
-from esc_common.bag_io import BagWriter
+from esc_common.bag_io import FLUSH_AGE_S, BagWriter
 from esc_common.ros_node import StopFlag, declare, message_class, recorder_qos, run_node
+
+#: period (s, wall time) of the timer that flushes a chunk whose oldest message is FLUSH_AGE_S old
+FLUSH_CHECK_S = 0.1
 
 
 class RecorderNode(Node):
@@ -41,13 +52,15 @@ class RecorderNode(Node):
                              custom_data={'recorder': 'esc_plant_sim/recorder',
                                           'namespace': self.get_namespace()})
         self._last_message = time.monotonic()
+        self.create_timer(FLUSH_CHECK_S, self.bag.flush_if_due, clock=Clock(clock_type=ClockType.STEADY_TIME))
         qos = recorder_qos()
         for topic, msgtype in selected.items():
             name = resolved[topic]
             self.create_subscription(message_class(msgtype), topic,
                                      lambda data, name=name: self._on_message(name, data),
                                      qos, raw=True)
-        self.get_logger().info(f'recording {len(selected)} topics to {output}')
+        self.get_logger().info(f'recording {len(selected)} topics to {output} '
+                               f'(on disk within {FLUSH_AGE_S + FLUSH_CHECK_S:.2f} s of reception)')
 
     def _on_message(self, topic: str, data: bytes) -> None:
         self.bag.write(topic, data)
