@@ -61,7 +61,8 @@ def test_sensor_fault_is_substituted_flagged_and_equal_offline(tmp_path):
     assert any(level == 1 and 'yaw_rate' in message for level, message in estimator)
     # the bus runs the same cores as the offline pipeline, faults included
     offline_pressure = np.array([o.brakes.pressure for o in offline.outputs])
-    assert np.max(np.abs(brakes['pressure'] - offline_pressure)) <= 1e-6
+    n = len(offline_pressure)                  # (the bus also answers the last sample)
+    assert np.max(np.abs(brakes['pressure'][:n] - offline_pressure)) <= 1e-6
 
 
 def test_far_ahead_step_counter_is_rejected_and_costs_one_step(tmp_path):

@@ -135,17 +135,21 @@ class EscNode(Node):
     def tires_for(self, step: int):
         """(tire parameters for step ``step``, note) or (None, '') to keep waiting.
 
-        The ones identified at step k-1; before the identifier has said anything (first
-        step, or a node started mid-run) the vehicle file's priors; if those of step k-1
-        have not come within input_timeout_s, the newest ones, with a note."""
-        tires = self.inputs.get('tires', step - 1)
+        The ones identified at the previous step of the chain: the step this node
+        processed last (k-1 normally; after a step the chain skipped, e.g. a rejected
+        counter, the one before it, so nobody waits for parameters that cannot come);
+        before the identifier has said anything (first step, or a node started mid-run)
+        the vehicle file's priors; if the wanted ones have not come within
+        input_timeout_s, the newest ones, with a note."""
+        wanted = self.last_step if self.last_step >= 0 else step - 1
+        tires = self.inputs.get('tires', wanted)
         if tires is not None:
             return tires, ''
         if self.last_step < 0 and self.inputs.newest('tires', step) is None:
             return self.prior, ''
         if self.inputs.age(step) >= self.input_timeout:
             tires = self.inputs.newest('tires', step) or self.prior
-            return tires, f'tire parameters of step {step - 1} missing; using step {tires.step}'
+            return tires, f'tire parameters of step {wanted} missing; using step {tires.step}'
         return None, ''
 
     def report(self, stamp, step: int, level: int, message: str, **values: Any) -> None:

@@ -28,8 +28,10 @@ Convergence: after (re)initialisation (start, bounds, or an a_y or yaw rate newl
 by a cross-check, whose bad values the kinematic observer integrated until the flag) v_y starts from the
 tire-model observer when the least-utilised axle is below saturation (else it keeps its
 value, 0 at a start), and the state is DEGRADED until that
-observer has been trusted for ``convergence_s`` (the sum of its weight x dt), i.e.
-about one time constant 1 / lateral_gain of the correction at full weight; a start while
+observer has been trusted for ``convergence_s`` (the sum of its weight x dt over the
+steps where its weight is at least 0.5, i.e. the axle is at most 2/3 of the way from
+linear to saturated: at the limit the tire model cannot vouch for v_y, so a restart
+there stays DEGRADED until the car is back in near-linear driving); a start while
 driving straight (|a_y| < 0.3 m/s^2, |r| < 0.01 rad/s) knows v_y = 0 and is OK at once.
 """
 from dataclasses import dataclass
@@ -49,6 +51,7 @@ V_MIN = 0.5   # m/s, smallest speed used as a slip denominator
 BETA_BOUND = math.radians(45.0)   # |beta| beyond this is not a state the estimator keeps
 STRAIGHT_AY, STRAIGHT_YAW_RATE = 0.3, 0.01   # m/s^2, rad/s: driving straight, v_y = 0
 LATERAL_INPUTS = BIT['ay'] | BIT['yaw_rate']   # a new fault of these re-initialises v_y
+TRUSTED_WEIGHT = 0.5      # the model observer counts towards convergence only from this weight
 
 
 @dataclass(frozen=True)
@@ -198,7 +201,7 @@ class VehicleStateEstimator:
             notes.append(f'v_y {self.vy:.3g} m/s out of bounds: re-initialised')
             self._restart_lateral()
             self.vy = vy_model if weight > 0.0 and math.isfinite(vy_model) else 0.0
-        self._trust += weight * dt
+        self._trust += weight * dt if weight >= TRUSTED_WEIGHT else 0.0
 
         causes, reasons = 0, []
         if checked.faulty:

@@ -4,6 +4,7 @@ from dataclasses import replace
 import math
 
 import numpy as np
+import pytest
 
 from esc_bringup.pipeline import EscPipeline
 from esc_common.config import load_config
@@ -112,25 +113,34 @@ def test_held_channel_goes_passive_after_hold_max_and_recovers():
     assert all(s == StateStatus.OK for t, s in status.items() if t >= ok_at)
 
 
-def test_restarted_estimator_is_never_ok_while_beta_is_off_by_a_degree():
-    """A fresh estimator joins mid-manoeuvre (as a restarted node does): it starts from
-    the tire-model observer, is DEGRADED until converged, and within 0.5 s the error is
-    below 1 deg when the axles are below 0.7 utilisation."""
+def axle_utilisation(truth) -> float:
+    fy, capacity = np.abs(truth.fy), truth.mu * truth.fz
+    return max(fy[:2].sum() / capacity[:2].sum(), fy[2:].sum() / capacity[2:].sum())
+
+
+@pytest.mark.parametrize('scenario', [HIGH, 'iso3888_2_double_lane_change'])
+def test_restarted_estimator_is_never_ok_while_beta_is_off_by_a_degree(scenario):
+    """A fresh estimator joins the running manoeuvre (as a restarted node does) every
+    0.2 s from 1.0 to 6.0 s: it is never OK while its beta is more than 1 deg off, and
+    where the axles were below 0.7 utilisation at the restart its error is within 1 deg
+    from 0.5 s after it on."""
     vehicle = load_vehicle('d_class_sedan')
-    _, outs, _ = closed_loop('moderate_lane_change')
-    truths, _, _ = closed_loop('moderate_lane_change')
-    for start in (80, 120, 160):
+    truths, outs, _ = closed_loop(scenario)
+    plant = make_plant(scenario)
+    samples = []
+    while not plant.done:
+        samples.append(plant.sample()[0])
+        plant.advance(outs[len(samples) - 1].brakes.pressure)
+    linear_restarts = 0
+    for start in range(50, 300, 10):
         est = VehicleStateEstimator(vehicle, CFG)
-        plant = make_plant('moderate_lane_change')
-        samples = []
-        while not plant.done:
-            s, _ = plant.sample()
-            samples.append(s)
-            plant.advance(outs[len(samples) - 1].brakes.pressure)
-        for k in range(start, start + 40):
+        linear = axle_utilisation(truths[start]) < 0.7
+        linear_restarts += linear
+        for k in range(start, min(start + 50, len(outs))):
             state = est.update(samples[k], outs[k].tires)
             err = abs(math.degrees(state.beta - truths[k].beta))
             if state.status == StateStatus.OK:
-                assert err <= 1.0, (start, k)
-            if k >= start + 25:
-                assert err <= 1.0 and state.status == StateStatus.OK, (start, k, err)
+                assert err <= 1.0, (start, k, err)
+            if linear and k >= start + 25:
+                assert err <= 1.0, (start, k, err)
+    assert linear_restarts >= 2
