@@ -9,14 +9,14 @@ rosbag2_bagfile_information:
   files:
   - duration:
       nanoseconds: 8000000000
-    message_count: 3260
+    message_count: 3295
     path: high_mu_proposed.mcap
     starting_time:
       nanoseconds_since_epoch: 0
-  message_count: 3260
+  message_count: 3295
   relative_file_paths:
   - high_mu_proposed.mcap
-  ros_distro: rosbags
+  ros_distro: jazzy
   starting_time:
     nanoseconds_since_epoch: 0
   storage_identifier: mcap
@@ -42,8 +42,7 @@ rosbag2_bagfile_information:
         reliability: reliable
       serialization_format: cdr
       type: rosgraph_msgs/msg/Clock
-      type_description_hash: 
-        RIHS01_692f7a66e93a3c83e71765d033b60349ba68023a8c689a79e48078bcb5c58564
+      type_description_hash: RIHS01_692f7a66e93a3c83e71765d033b60349ba68023a8c689a79e48078bcb5c58564
   - message_count: 401
     topic_metadata:
       name: /esc/sensors
@@ -65,8 +64,7 @@ rosbag2_bagfile_information:
         reliability: reliable
       serialization_format: cdr
       type: esc_interfaces/msg/SensorData
-      type_description_hash: 
-        RIHS01_e01c4f9e648aff487ab07078653fa85bd878f779ae1eb30d7d41645030ef1d77
+      type_description_hash: RIHS01_e01c4f9e648aff487ab07078653fa85bd878f779ae1eb30d7d41645030ef1d77
   - message_count: 401
     topic_metadata:
       name: /esc/plant/truth
@@ -88,8 +86,7 @@ rosbag2_bagfile_information:
         reliability: reliable
       serialization_format: cdr
       type: esc_interfaces/msg/PlantTruth
-      type_description_hash: 
-        RIHS01_303a8ef9cc7cce832c2d4bd8e6500f9985b22f80e43e949921e362b03f3ee256
+      type_description_hash: RIHS01_303a8ef9cc7cce832c2d4bd8e6500f9985b22f80e43e949921e362b03f3ee256
   - message_count: 401
     topic_metadata:
       name: /esc/vehicle_state
@@ -111,8 +108,7 @@ rosbag2_bagfile_information:
         reliability: reliable
       serialization_format: cdr
       type: esc_interfaces/msg/VehicleState
-      type_description_hash: 
-        RIHS01_a318b753fa9db33516a5903366f6ed0d7dd23a143d96b04ce2f522aa2ca3a8f3
+      type_description_hash: RIHS01_51217c46045250d4b4d6ae4a914c4c54926f741baf3aa2c0a87d916b60f98af8
   - message_count: 401
     topic_metadata:
       name: /esc/tire_parameters
@@ -134,8 +130,7 @@ rosbag2_bagfile_information:
         reliability: reliable
       serialization_format: cdr
       type: esc_interfaces/msg/TireParameters
-      type_description_hash: 
-        RIHS01_a6be16f4b54379bd38cefcb044e93702521f0f2470b96d870581e78f35b30d10
+      type_description_hash: RIHS01_a6be16f4b54379bd38cefcb044e93702521f0f2470b96d870581e78f35b30d10
   - message_count: 401
     topic_metadata:
       name: /esc/yaw_moment_command
@@ -157,8 +152,7 @@ rosbag2_bagfile_information:
         reliability: reliable
       serialization_format: cdr
       type: esc_interfaces/msg/YawMomentCommand
-      type_description_hash: 
-        RIHS01_175552861e94c5673f63e2f5dcfb06c05d6c42ba572eb84d32bad2c882191868
+      type_description_hash: RIHS01_175552861e94c5673f63e2f5dcfb06c05d6c42ba572eb84d32bad2c882191868
   - message_count: 401
     topic_metadata:
       name: /esc/supervisor/debug
@@ -180,8 +174,7 @@ rosbag2_bagfile_information:
         reliability: reliable
       serialization_format: cdr
       type: esc_interfaces/msg/SupervisorDebug
-      type_description_hash: 
-        RIHS01_44078548a694531c4a754ff54b9c0a364958a5b8d7d6b3ea3eca4d8aad4c4678
+      type_description_hash: RIHS01_44078548a694531c4a754ff54b9c0a364958a5b8d7d6b3ea3eca4d8aad4c4678
   - message_count: 401
     topic_metadata:
       name: /esc/brake_command
@@ -203,9 +196,8 @@ rosbag2_bagfile_information:
         reliability: reliable
       serialization_format: cdr
       type: esc_interfaces/msg/BrakeCommand
-      type_description_hash: 
-        RIHS01_dd66f6a042271d20c908693d5e194988ca908286dd7ade1e64b2f4ae79aefb6a
-  - message_count: 52
+      type_description_hash: RIHS01_bdde6676862623744ee4178488ec179cf3ad4106021b659a4f2ad9629389d34a
+  - message_count: 87
     topic_metadata:
       name: /diagnostics
       offered_qos_profiles:
@@ -226,6 +218,5 @@ rosbag2_bagfile_information:
         reliability: reliable
       serialization_format: cdr
       type: diagnostic_msgs/msg/DiagnosticArray
-      type_description_hash: 
-        RIHS01_5a8a36efb05fb25070fa0fb3810290c0e6cd4862b54a8fb975a1ee8dc55a333e
+      type_description_hash: RIHS01_5a8a36efb05fb25070fa0fb3810290c0e6cd4862b54a8fb975a1ee8dc55a333e
   version: 9

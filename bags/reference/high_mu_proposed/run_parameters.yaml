@@ -1,34 +1,46 @@
 scenario: paper_high_mu_turn_brake
 scenario_overrides: {}
+vehicle: d_class_sedan
 variant: proposed
 mode: lockstep
 time_scale: 1.0
 ros_domain_id: 42
-git_commit: fc2ac698d3ad149b0d61c0c616c48665942a3e6f
+git_commit: 4954e6b1c357fb84d9ef94d67f9e169807733045
 nodes:
   recorder:
-    output: /tmp/tmp.ilDtZcwe13/high_mu_proposed
+    output: /tmp/tmp.UOYiBIuoB5/high_mu_proposed
+    strict_parameters: true
   estimator:
     use_sim_time: true
+    strict_parameters: true
+    vehicle: d_class_sedan
     input_timeout_s: 0.5
   tire_identifier:
     use_sim_time: true
+    strict_parameters: true
+    vehicle: d_class_sedan
     input_timeout_s: 0.5
   supervisor:
     use_sim_time: true
+    strict_parameters: true
+    vehicle: d_class_sedan
     input_timeout_s: 0.5
     variant: proposed
   coordinator:
     use_sim_time: true
+    strict_parameters: true
+    vehicle: d_class_sedan
     input_timeout_s: 0.5
   plant_sim:
     scenario: paper_high_mu_turn_brake
+    vehicle: d_class_sedan
     mode: lockstep
     time_scale: 1.0
     scenario_overrides: ''
     wait_for_controller: true
-    summary_path: /tmp/run_stack_atrdvnaw/plant_summary.json
+    summary_path: /tmp/run_stack_dkr05v6h/plant_summary.json
     wait_for_subscribers: 3
+    strict_parameters: true
 exit_codes:
   estimator: 0
   tire_identifier: 0
@@ -40,19 +52,22 @@ plant_summary:
   scenario: paper_high_mu_turn_brake
   vehicle: d_class_sedan
   mode: lockstep
+  faults: none
   steps: 401
   sim_time_s: 8.0
-  wall_time_s: 1.1530296780001663
-  real_time_factor: 6.938242920056777
+  wall_time_s: 2.758888993000255
+  real_time_factor: 2.899717973538365
   published:
     /clock: 401
     esc/sensors: 401
     esc/plant/truth: 401
-    /diagnostics: 9
+    /diagnostics: 10
+  unacknowledged_topics: []
   lockstep_timeouts: 0
   deadline_misses: 0
   stale_fallbacks: 0
   realtime_overruns: 0
   rejected_commands: 0
+  safe_state_steps: 0
   invalid_brake_targets: 0
-  sample_publish_ms_mean: 0.5871858179387146
+  sample_publish_ms_mean: 1.3383223641084216
