@@ -20,7 +20,6 @@ Exit codes: 0 replayed, 1 no subscribers in time, 2 bag or arguments refused.
 """
 import argparse
 from collections import Counter
-from collections.abc import Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
 import signal
@@ -29,7 +28,6 @@ import sys
 import time
 
 from mcap.exceptions import McapError
-from mcap.records import Channel, Message
 from mcap.stream_reader import StreamReader
 import rclpy
 from rclpy.duration import Duration
@@ -64,7 +62,7 @@ class BagError(Exception):
 
 @dataclass
 class BagScan:
-    """What one pass over a bag's files found: log times per topic and message counts."""
+    """What one pass over a bag's messages found: log times and message counts per topic."""
 
     types: dict[str, str]
     stamps: dict[str, list[int]] = field(default_factory=dict)
@@ -73,19 +71,19 @@ class BagScan:
 
 def damaged(path: Path | str, bag: str, reason: str) -> BagError:
     return BagError(f'{path}: damaged or truncated ({reason}); if a recorder was killed, '
-                      f'`{RECOVER} {bag}` makes it valid, else re-record it')
+                    f'`{RECOVER} {bag}` makes it valid, else re-record it')
 
 
-def file_messages(path: Path) -> Iterator[tuple[str, int, bytes]]:
-    """(topic, log time, data) of every message in an MCAP file, in file order, with chunk
-    and data-section CRCs checked where the writer stored them."""
-    channels: dict[int, str] = {}
-    with path.open('rb') as f:
-        for record in StreamReader(f, skip_magic=False, validate_crcs=True).records:
-            if isinstance(record, Channel):
-                channels[record.id] = record.topic
-            elif isinstance(record, Message):
-                yield channels[record.channel_id], record.log_time, record.data
+def check_files(bag: str, files: list[Path]) -> None:
+    """Read every record of every MCAP file, checking the chunk and data-section CRCs
+    where the writer stored them (a flipped bit in a compressed chunk is found here)."""
+    for path in files:
+        try:
+            with path.open('rb') as f:
+                for _ in StreamReader(f, skip_magic=False, validate_crcs=True).records:
+                    pass
+        except DAMAGE as err:
+            raise damaged(path, bag, f'{type(err).__name__}: {err}') from err
 
 
 def check_message(topic: str, log_time: int, data: bytes, decode: type | None) -> None:
@@ -99,17 +97,17 @@ def check_message(topic: str, log_time: int, data: bytes, decode: type | None) -
 
 
 def scan_bag(bag: str, files: list[Path], types: dict[str, str], wanted: list[str]) -> BagScan:
-    """Read every message of the bag's files once and check it; raise BagError if damaged."""
+    """Read every message once the way playback will, and check it; BagError if damaged."""
     scan = BagScan(types)
     decoders = {t: message_class(types[t]) for t in wanted}
-    for path in files:
-        try:
-            for topic, log_time, data in file_messages(path):
-                check_message(topic, log_time, data, decoders.get(topic))
-                scan.stamps.setdefault(topic, []).append(log_time)
-                scan.counts[topic] += 1
-        except DAMAGE as err:
-            raise damaged(path, bag, f'{type(err).__name__}: {err}') from err
+    try:
+        with Reader(bag) as reader:
+            for conn, log_time, data in reader.messages():
+                check_message(conn.topic, log_time, bytes(data), decoders.get(conn.topic))
+                scan.stamps.setdefault(conn.topic, []).append(log_time)
+                scan.counts[conn.topic] += 1
+    except DAMAGE as err:
+        raise damaged(files[0] if len(files) == 1 else bag, bag, f'{type(err).__name__}: {err}') from err
     return scan
 
 
@@ -179,6 +177,7 @@ def check_bag(bag: str, wanted: list[str] | None) -> list[str]:
                        f'esc_interfaces for {stale}; replay it with the esc_interfaces version it '
                        'was recorded with, or re-record it')
     wanted = wanted or list(types)
+    check_files(bag, files)
     scan = scan_bag(bag, files, types, wanted)
     check_counts(bag, scan, counts)
     check_span(bag, scan, wanted)

@@ -16,8 +16,10 @@ import subprocess
 import sys
 import time
 
+from mcap.reader import make_reader
 import pytest
 from rclpy.serialization import serialize_message
+from rosbags.rosbag2 import StoragePlugin, Writer
 import yaml
 
 from esc_bringup.bus_testing import isolated_domain, node_env, wait_for_graph
@@ -25,7 +27,7 @@ from esc_bringup.process_supervisor import ProcessSupervisor
 from esc_bringup.replay import main as replay
 from esc_bringup.run_stack import delivery_counts, params_file
 from esc_common import topics
-from esc_common.bag_io import BagWriter
+from esc_common.bag_io import BagWriter, typestore
 
 ROOT = Path(__file__).resolve().parents[4]
 ROS2 = str(ROOT / 'scripts' / 'ros2')
@@ -206,15 +208,17 @@ def test_replay_refuses_a_bag_whose_time_span_is_bogus(tmp_path, capsys):
     assert "['/nothing'] not in" in capsys.readouterr().err
 
 
-def flips(data: bytes) -> dict[str, tuple[int, int]]:
-    """(offset, bit mask) of single-bit flips that damage an MCAP file detectably: in an
-    uncompressed one (the committed bag: no CRCs) a message's log time, its header stamp
-    and its record length; in a compressed one a byte of a chunk (CRC-checked)."""
-    at = data.find(struct.pack('<Q', 4_000_000_000))      # the log time of a message at 4 s
-    if at < 0:
-        return {'chunk': (len(data) // 2, 0x01)}
-    return {'log_time': (at + 7, 0x40), 'header_stamp': (at + 16 + 4 + 3, 0x40),
-            'record_length': (at - 14 + 3, 0x01)}
+def flipped(data: bytes, offset: int, mask: int) -> bytes:
+    return data[:offset] + bytes([data[offset] ^ mask]) + data[offset + 1:]
+
+
+def chunk_flips(mcap: Path) -> dict[str, tuple[int, int]]:
+    """(offset, bit mask) of single-bit flips in the largest chunk of an MCAP file: in its
+    compressed, CRC-checked data and in its record length."""
+    with mcap.open('rb') as f:
+        chunk = max(make_reader(f).get_summary().chunk_indexes, key=lambda c: c.chunk_length)
+    return {'chunk_data': (chunk.chunk_start_offset + chunk.chunk_length // 2, 0x01),
+            'chunk_length': (chunk.chunk_start_offset + 3, 0x01)}
 
 
 def damaged_copies(tmp_path: Path) -> dict[str, Path]:
@@ -224,8 +228,7 @@ def damaged_copies(tmp_path: Path) -> dict[str, Path]:
     data = mcap.read_bytes()
     variants = {'truncated': data[:len(data) // 2], 'random': bytes(range(256)) * (len(data) // 256),
                 'empty': b''}
-    for name, (offset, mask) in flips(data).items():
-        variants[f'flipped_{name}'] = data[:offset] + bytes([data[offset] ^ mask]) + data[offset + 1:]
+    variants.update({f'flipped_{name}': flipped(data, *flip) for name, flip in chunk_flips(mcap).items()})
     copies = {}
     for name, content in variants.items():
         copies[name] = tmp_path / name
@@ -234,16 +237,39 @@ def damaged_copies(tmp_path: Path) -> dict[str, Path]:
     return copies
 
 
+def assert_refused_as_damaged(bag: Path, capsys) -> None:
+    assert replay([str(bag), '--topics', topics.CLOCK, '--wait-subscribers', '0']) == 2, bag
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith(f'replay: {bag}') and 'damaged' in err[0], err
+    assert 'bag_recover' in err[0], err
+
+
 def test_replay_refuses_damaged_bags_with_one_line(tmp_path, capsys):
-    before = (REFERENCE / next(REFERENCE.glob('*.mcap')).name).stat().st_mtime_ns
+    mcap = next(REFERENCE.glob('*.mcap'))
+    before = mcap.stat().st_mtime_ns
     copies = damaged_copies(tmp_path)
-    assert len(copies) >= 4
-    for name, bag in copies.items():
-        assert replay([str(bag), '--topics', topics.CLOCK, '--wait-subscribers', '0']) == 2, name
-        err = capsys.readouterr().err.strip().splitlines()
-        assert len(err) == 1 and err[0].startswith(f'replay: {bag}') and 'damaged' in err[0], (name, err)
-        assert 'bag_recover' in err[0], err
-    assert (REFERENCE / next(REFERENCE.glob('*.mcap')).name).stat().st_mtime_ns == before
+    assert len(copies) == 5
+    for bag in copies.values():
+        assert_refused_as_damaged(bag, capsys)
+    assert mcap.stat().st_mtime_ns == before
+
+
+def test_replay_refuses_a_flipped_stamp_in_a_bag_without_crcs(tmp_path, capsys):
+    """rosbags' writer (older recordings) stores no CRCs and no compression: the high bit
+    of one log time (an OverflowError part-way through a replay before) or of one header
+    stamp is found by comparing the two."""
+    path = tmp_path / 'plain'
+    with Writer(path, version=9, storage_plugin=StoragePlugin.MCAP) as writer:
+        conn = writer.add_connection(topics.CLOCK, 'rosgraph_msgs/msg/Clock', typestore=typestore())
+        for k in range(51):
+            writer.write(conn, k * 20_000_000, clock_message(k * 20_000_000))
+    mcap = next(path.glob('*.mcap'))
+    data = mcap.read_bytes()
+    at = data.find(struct.pack('<Q', 500_000_000))     # the log time of the message at 0.5 s
+    for name, offset in (('log_time', at + 7), ('header_stamp', at + 16 + 4 + 3)):
+        shutil.copytree(path, tmp_path / name)
+        (tmp_path / name / mcap.name).write_bytes(flipped(data, offset, 0x40))
+        assert_refused_as_damaged(tmp_path / name, capsys)
 
 
 @pytest.mark.bus
