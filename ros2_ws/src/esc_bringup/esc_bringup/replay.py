@@ -148,7 +148,7 @@ def check_span(bag: str, scan: BagScan, wanted: list[str]) -> None:
             + (f' (--topics {" ".join(keep)})' if keep else '') + ' or re-record the bag')
     if (hi - lo) * 1e-9 > MAX_SPAN_S:
         raise BagError(f'{bag}: implausible time span: {topic} lasts {(hi - lo) * 1e-9:.9g} s, '
-                         f'more than {MAX_SPAN_S:.0f} s; re-record the bag')
+                       f'more than {MAX_SPAN_S:.0f} s; re-record the bag')
 
 
 def bag_contents(bag: str) -> tuple[list[Path], dict[str, str], dict[str, int]]:
