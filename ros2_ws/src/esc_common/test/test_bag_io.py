@@ -1,6 +1,7 @@
 """Bags written by BagWriter follow rosbag2's metadata v9 layout and read back with
 both rosbags and mcap_ros2; an open bag has its metadata, schemas and every message older
 than FLUSH_AGE_S in the file."""
+import json
 from pathlib import Path
 from types import SimpleNamespace
 
@@ -210,7 +211,9 @@ def test_a_message_is_in_the_file_once_it_is_flush_age_old(tmp_path, monkeypatch
 
 def test_the_committed_reference_bag_still_reads():
     counts = topic_counts(REFERENCE)
-    assert sum(counts.values()) == 3260 and counts['/esc/plant/truth'] == 401
+    assert counts == json.loads((REFERENCE / 'recorder_counts.json').read_text())
+    assert all(n == 401 for topic, n in counts.items() if topic != '/diagnostics')
+    assert len(counts) == 9 and counts['/diagnostics'] > 0
     assert {m.split(' ')[0] for m in definition_mismatches(REFERENCE)} <= set(counts)   # hashes read
     steps = [m.step for _, _, m in read_messages(REFERENCE, ['/esc/plant/truth'])]
     assert steps == list(range(401))
