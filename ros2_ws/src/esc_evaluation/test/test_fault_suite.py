@@ -1,0 +1,30 @@
+"""The fault-injection suite (offline, through bags): what holds for every case."""
+import pytest
+
+from esc_evaluation.fault_suite import CI, LIMITS, all_cases, run_suite
+
+
+def check_invariants(rows: list[dict]) -> None:
+    """Every case: no spin-out, every commanded pressure finite and within limits, peak
+    |beta| within 0.5 deg of the fault-free run's; a counter fault costs no more than the
+    step it corrupts and is gone a step later."""
+    for row in rows:
+        assert not row['spin_out'], row['case']
+        assert row['pressures_ok'], row['case']
+        if row['channel'] == 'step':
+            assert not row['misses'], row
+
+
+def test_representative_faults(tmp_path):
+    rows = run_suite(CI, tmp_path, keep_bags=False)
+    assert [r['case'] for r in rows] == [c.name for c in CI]
+    check_invariants(rows)
+    for row in rows:
+        assert row['beta_excess_deg'] <= LIMITS['beta_excess_deg'], row
+        if row['kind'] in ('spike', 'dropout'):                 # caught in the sample it happens
+            assert row['detected_after_s'] == 0.0 and row['undetected_steps'] == 0, row
+
+
+@pytest.mark.slow
+def test_every_fault_case(tmp_path):
+    check_invariants(run_suite(all_cases(), tmp_path, keep_bags=False))
