@@ -74,19 +74,18 @@ class EscNode(Node):
         """Store an input if its step counter is plausible; True if stored. A rejected,
         duplicate or late counter is reported (the message is not used)."""
         verdict = self.inputs.add(topic, step, value)
-        if topic == self.driving:
+        if topic == self.driving and verdict.accepted:
             self._last_input = time.monotonic()
             if self._silent:
                 self._silent = False
                 self.get_logger().info(f'input on {self.driving} again')
-        if verdict is Verdict.ACCEPT or verdict is Verdict.RESYNC:
+        if verdict.accepted:
             if topic == self.driving:
-                if stamp.sec > self.last_stamp.sec or (stamp.sec == self.last_stamp.sec and
-                                                       stamp.nanosec >= self.last_stamp.nanosec) \
-                        or verdict is Verdict.RESYNC:
+                newer = (stamp.sec, stamp.nanosec) >= (self.last_stamp.sec, self.last_stamp.nanosec)
+                if newer or verdict is not Verdict.ACCEPT:
                     self.last_stamp = stamp
-                if verdict is Verdict.RESYNC:
-                    self._counter_fault(WARN, self.inputs.gate.last_reason)
+                if verdict is not Verdict.ACCEPT:          # resynchronised or reverted
+                    self._counter_fault(WARN, f'{topic}: {self.inputs.gate.last_reason}')
             return True
         if topic == self.driving:
             level = ERROR if verdict is Verdict.REJECT else WARN

@@ -48,8 +48,11 @@ class Degraded(IntFlag):
     REINITIALISED = 8   # a state left its bounds in this step and was re-initialised
 
 
-#: sensor signals the lateral state (v_y, slip angles, axle forces) is built from
-LATERAL_SIGNALS = BIT['ay'] | BIT['yaw_rate'] | BIT['steering_wheel_angle']
+#: sensor signals the lateral state (v_y, slip angles, axle forces) is built from: the
+#: accelerometer and gyro, the steering, and the wheel pressures (F_x enters the axle
+#: forces through the yaw balance; their substitute ignores the ESC's own pressure)
+LATERAL_SIGNALS = BIT['ay'] | BIT['yaw_rate'] | BIT['steering_wheel_angle'] | sum(
+    BIT[f'brake_pressure[{i}]'] for i in range(4))
 
 
 @dataclass

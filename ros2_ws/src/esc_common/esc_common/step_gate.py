@@ -9,6 +9,11 @@ vehicle state for the supervisor and identifier):
 
 - ``ACCEPT``: ``0 < step - last <= max_gap`` (gaps up to ``max_gap`` steps are lost
   messages, not a fault).
+- ``REVERT``: after a jump of more than one step, a step between the one before the
+  jump and the one jumped to arrives next: the jump was a corrupt counter within
+  ``max_gap``. The gate goes
+  back to the genuine sequence (and forgets the jumped-to step), so one such message
+  costs one step, not the ``max_gap`` steps until the genuine counter catches up.
 - ``DUPLICATE``: ``step == last`` or a step already accepted: ignored.
 - ``LATE``: ``last - max_gap <= step < last``, not seen: arrived out of order, ignored
   (its step has been handled without it).
@@ -33,10 +38,12 @@ class Verdict(Enum):
     LATE = 'late'
     REJECT = 'reject'
     RESYNC = 'resync'
+    REVERT = 'revert'
 
     @property
     def accepted(self) -> bool:
-        return self in (Verdict.ACCEPT, Verdict.RESYNC)
+        """The message is to be used (its step is the newest of the sequence now)."""
+        return self in (Verdict.ACCEPT, Verdict.RESYNC, Verdict.REVERT)
 
 
 @dataclass
@@ -61,6 +68,7 @@ class StepGate:
         self.last = -1                 # newest accepted step; -1 = none yet in this epoch
         self._recent: set[int] = set()
         self._candidate: list[int] = []
+        self._jump: tuple[int, int] | None = None     # (last before, step of) a jump > 1
         self.last_reason = ''
 
     def reset(self) -> None:
@@ -68,6 +76,8 @@ class StepGate:
         self.last = -1
         self._recent.clear()
         self._candidate.clear()
+        self._jump = None
+        self.last_reason = ''
 
     @property
     def expected(self) -> int:
@@ -77,6 +87,13 @@ class StepGate:
         """Classify ``step`` and, if accepted, make it the newest."""
         verdict = self._classify(step)
         if verdict.accepted:
+            if verdict is Verdict.REVERT:
+                self.last_reason = (f'step counter jump from {self._jump[0]} to {self._jump[1]} '
+                                    f'reverted: {step} continues the sequence')
+                self._recent.discard(self._jump[1])
+                self._jump = None
+            elif verdict is Verdict.ACCEPT and self.last >= 0:
+                self._jump = (self.last, step) if step - self.last > 1 else None
             if verdict is Verdict.RESYNC:
                 self.last_reason = (f'step counter resynchronised from {self.last} to {step} after '
                                     f'{self.resync_count} contiguous steps')
@@ -107,6 +124,8 @@ class StepGate:
             return Verdict.ACCEPT
         if step in self._recent:
             return Verdict.DUPLICATE
+        if self._jump is not None and self._jump[0] < step < self._jump[1]:
+            return Verdict.REVERT
         if -self.max_gap <= ahead < 0:
             return Verdict.LATE
         if self._candidate and step != self._candidate[-1] + 1:

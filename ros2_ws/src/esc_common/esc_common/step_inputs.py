@@ -14,6 +14,8 @@ from esc_common.step_gate import StepGate, Verdict
 
 
 class StepInputs:
+    """Step-keyed inputs of one node: the driving topic gated, the others windowed."""
+
     def __init__(self, driving: str, keep: int = 200, gate: StepGate | None = None) -> None:
         self.driving = driving
         self.keep = keep
@@ -29,6 +31,7 @@ class StepInputs:
         self.by_topic.clear()
         self.arrival.clear()
         self.processed = -1
+        self.ignored = 0
 
     def add(self, topic: str, step: int, value: Any) -> Verdict:
         """Store ``value`` of ``topic`` for ``step`` if its counter is plausible."""
@@ -38,6 +41,11 @@ class StepInputs:
                 self.by_topic.clear()
                 self.arrival.clear()
                 self.processed = step - 1
+            elif verdict is Verdict.REVERT:            # drop the corrupt step jumped to
+                table = self.by_topic.get(topic, {})
+                for bogus in [s for s in table if s > step]:
+                    del table[bogus]
+                self.processed = min(self.processed, step - 1)
             if not verdict.accepted:
                 return verdict
         elif self.gate.last >= 0 and not -self.keep <= step - self.gate.last <= self.gate.max_gap:
@@ -49,7 +57,7 @@ class StepInputs:
         table[step] = value
         self.arrival.setdefault(step, time.time())
         self._trim(table)
-        return Verdict.ACCEPT
+        return verdict if topic == self.driving else Verdict.ACCEPT
 
     def _trim(self, table: dict[int, Any]) -> None:
         if len(table) > self.keep:
@@ -60,6 +68,7 @@ class StepInputs:
                 del self.arrival[old]
 
     def get(self, topic: str, step: int) -> Any:
+        """The value of ``topic`` for ``step`` (None if it has not come)."""
         return self.by_topic.get(topic, {}).get(step)
 
     def newest(self, topic: str, before: int) -> Any:
@@ -73,6 +82,7 @@ class StepInputs:
         return sorted(s for s in self.by_topic.get(self.driving, {}) if s > self.processed)
 
     def done(self, step: int) -> None:
+        """The node has produced its output for ``step``."""
         self.processed = step
 
     def age(self, step: int) -> float:

@@ -24,9 +24,10 @@ def test_duplicates_and_late_messages_are_ignored():
     feed(gate, range(10))
     assert gate.check(9) is Verdict.DUPLICATE
     assert gate.check(12) is Verdict.ACCEPT           # 10 and 11 lost: a gap, not a fault
+    assert gate.check(13) is Verdict.ACCEPT           # the jump is confirmed
     assert gate.check(11) is Verdict.LATE
-    assert gate.check(12) is Verdict.DUPLICATE
-    assert gate.last == 12
+    assert gate.check(13) is Verdict.DUPLICATE
+    assert gate.last == 13
 
 
 def test_restarted_source_is_adopted_after_contiguous_steps_only():
@@ -77,3 +78,36 @@ def test_inputs_resync_drops_the_old_epoch():
         inputs.add('sensors', k, f'new {k}')
     assert inputs.pending() == [9] and inputs.get('sensors', 9) == 'new 9'
     assert inputs.get('sensors', 99) is None
+
+
+def test_a_corrupt_counter_within_the_gap_costs_one_step():
+    """Step 40 ahead (inside max_gap): accepted at first, then the genuine next step
+    reverts the jump; the genuine sequence goes on and the jumped-to step is forgotten."""
+    inputs = StepInputs('sensors')
+    for k in range(100):
+        assert inputs.add('sensors', k, k) is Verdict.ACCEPT
+        inputs.done(k)
+    assert inputs.add('sensors', 140, 'corrupt') is Verdict.ACCEPT
+    inputs.done(140)
+    assert inputs.add('sensors', 101, 101) is Verdict.REVERT
+    assert inputs.pending() == [101] and inputs.get('sensors', 140) is None
+    inputs.done(101)
+    for k in range(102, 150):
+        assert inputs.add('sensors', k, k) is Verdict.ACCEPT, k       # 140 included
+        inputs.done(k)
+
+
+def test_a_genuine_gap_is_kept():
+    gate = StepGate()
+    feed(gate, range(10))
+    assert gate.check(15) is Verdict.ACCEPT                # 10-14 lost
+    assert gate.check(16) is Verdict.ACCEPT and gate.check(11) is Verdict.LATE
+
+
+def test_inputs_report_a_resync():
+    inputs = StepInputs('sensors')
+    for k in range(100):
+        inputs.add('sensors', k, k)
+        inputs.done(k)
+    verdicts = [inputs.add('sensors', k, k) for k in range(10)]
+    assert verdicts[-1] is Verdict.RESYNC

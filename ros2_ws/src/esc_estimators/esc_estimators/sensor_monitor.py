@@ -26,8 +26,12 @@ Every signal of a SensorSample is checked before the estimator believes it:
    two wheels roll free; any step change beyond the rate limits in one sample.
 3. **Debounce**: a channel that failed is *faulty* until it has been plausible again,
    every check passing, for ``dequalification_s``; after a cross-check fault that means
-   samples in which the cross-check ran (its references available) and agreed. A channel that became faulty
-   ``latch_count`` times in a drive stays faulty (latched, telltale on) until reset.
+   samples in which the cross-check ran (its references available) and agreed, or, when
+   it cannot run, ``hold_max_s`` of plausible values without a new failure. A
+   channel that became faulty ``latch_count`` times in a drive is *latched*: the telltale
+   stays on (ERROR diagnostics, ``sensor_faults_latched``) until the fault memory is
+   cleared, while the channel itself is still believed whenever it is plausible, so no
+   recurring fault switches the ESC off for the rest of a drive.
 4. **Fault memory**: per fault code (``channel:check``) the first and last occurrence
    (sim time) and the count.
 
@@ -35,10 +39,10 @@ What replaces a faulty channel (the estimator never uses a flagged value):
 - ``yaw_rate``: substituted by the free-rolling axle's wheel yaw rate, else by a braked
   axle's (slip-corrected, linear range), else held for at most ``hold_max_s`` (a / v_x
   based substitute would integrate the estimator's own v_y rate and diverge), then
-  passive;
-  passive (INVALID) if neither reference is available.
+  passive (INVALID).
 - ``ay``: substituted by the tire-model lateral acceleration (estimator's own forces).
-- ``ax``: substituted by the derivative of the free wheels' speed, else held.
+- ``ax``: substituted by the derivative of the free wheels' speed, else held (at
+  most ``hold_max_s``, then 0).
 - ``wheel_speed[i]``: substituted by the speed the wheel would have rolling free at the
   estimated v_x (no slip); excluded from the v_x correction.
 - ``brake_pressure[i]``: substituted by the master-cylinder pressure.
@@ -77,7 +81,7 @@ class MonitorConfig:
                                   0.0, 5.0)
     dequalification_s: float = spec('a flagged channel must be plausible this long to be '
                                     'believed again, s', 0.0, 10.0)
-    latch_count: int = spec('faults of one channel in a drive after which it stays faulty',
+    latch_count: int = spec('faults of one channel in a drive after which its telltale stays on',
                             1, 1000)
     hold_max_s: float = spec('longest hold of a faulty channel without a substitute, s',
                              0.0, 10.0)
@@ -111,6 +115,7 @@ class _Signal:
     occurrences: int = 0
     suspect_since: float | None = None    # cross-check failing since (sim time)
     plausible_since: float | None = None  # every check passing since (while faulty)
+    unrefuted_since: float | None = None  # cross-check fault not testable since
     last_good: float | None = None
     last_good_time: float = 0.0
 
@@ -155,6 +160,7 @@ class SensorMonitor:
         self._wheel_acc = 0.0
         self._rolling: tuple[int, ...] = ()
         self._steady_since: float | None = None
+        self._previous_steer: float | None = None
         self._fz = np.asarray(vehicle.static_loads(), dtype=float)
         self._mu = vehicle.mu_prior
         self._yaw_out: float | None = None      # the yaw rate handed on last step
@@ -170,6 +176,7 @@ class SensorMonitor:
         self._wheel_acc = 0.0
         self._rolling = ()
         self._steady_since = None
+        self._previous_steer = None
         self._yaw_out = None
 
     # ---- per step ------------------------------------------------------------------------
@@ -265,9 +272,11 @@ class SensorMonitor:
                 rdot: float) -> bool:
         """Quasi-steady for STEADY_S: small r_dot and a hand wheel held still (where
         a_y = r v_x and the bicycle model hold)."""
-        steer = self.signals['steering_wheel_angle']
-        still = good['steering_wheel_angle'] and steer.last_good is not None and abs(
-            values['steering_wheel_angle'] - steer.last_good) < STEADY_STEER_RATE * self.cfg.period
+        steer, previous = values['steering_wheel_angle'], self._previous_steer
+        self._previous_steer = steer
+        # on the raw signal (plausible this sample), so a flagged hand wheel can be confirmed
+        still = math.isfinite(steer) and previous is not None and math.isfinite(previous) \
+            and abs(steer - previous) < STEADY_STEER_RATE * self.cfg.period
         if abs(rdot) < self.cfg.steady_yaw_acceleration and still:
             if self._steady_since is None:
                 self._steady_since = s.time
@@ -367,18 +376,29 @@ class SensorMonitor:
             if not sig.faulty:
                 sig.occurrences += 1
                 sig.latched = sig.latched or sig.occurrences >= self.cfg.latch_count
-            sig.faulty, sig.reason, sig.plausible_since = True, reason, None
+            sig.faulty, sig.reason, sig.plausible_since, sig.unrefuted_since = True, reason, None, None
             return
-        if sig.faulty and not sig.latched:
+        if sig.faulty:
             if sig.reason == 'cross_check' and not confirmed:
+                # not confirmed: refuted (the check fails) or not testable (its references
+                # missing); untestable for hold_max_s with plausible values, it is believed
+                # again rather than keep the ESC passive (a new failure flags it again)
                 sig.plausible_since = None
+                if sig.suspect_since is not None:
+                    sig.unrefuted_since = None
+                    return
+                if sig.unrefuted_since is None:
+                    sig.unrefuted_since = t
+                if t - sig.unrefuted_since < self.cfg.hold_max_s - 1e-9:
+                    return
+                sig.faulty, sig.reason, sig.unrefuted_since = False, '', None
                 return
             if sig.plausible_since is None:
                 sig.plausible_since = t
             if t - sig.plausible_since >= self.cfg.dequalification_s - 1e-9:
                 sig.faulty, sig.reason = False, ''
-        if not sig.faulty:
-            sig.last_good, sig.last_good_time = x, t
+        if not sig.faulty and sig.suspect_since is None:
+            sig.last_good, sig.last_good_time = x, t       # (a suspect sample is no hold value)
 
     # ---- substitution -----------------------------------------------------------------
     def _substitute(self, s: SensorSample, values: dict[str, float], vx: float | None,
@@ -437,7 +457,9 @@ class SensorMonitor:
                 out['ay'] = model_ay
         if not good['ax']:
             sig = self.signals['ax']
-            out['ax'] = self._wheel_acc if self._wheel_ref_speed is not None else (sig.last_good or 0.0)
+            held = sig.last_good if sig.last_good is not None \
+                and s.time - sig.last_good_time <= self.cfg.hold_max_s else 0.0
+            out['ax'] = self._wheel_acc if self._wheel_ref_speed is not None else held
         believed = SensorSample(
             step=s.step, time=s.time, steering_wheel_angle=out['steering_wheel_angle'],
             wheel_speed=np.array([out[f'wheel_speed[{i}]'] for i in range(4)]),

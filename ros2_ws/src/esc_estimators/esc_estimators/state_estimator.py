@@ -21,7 +21,8 @@ From the production sensors it estimates, every 20 ms:
 Every sample first passes the sensor monitor (sensor_monitor.py): the estimator works on
 the believed sample, in which faulty channels are substituted or held; with no usable
 substitute the state is INVALID (the ESC is passive) until the channel is plausible
-again. The states are bounded: a v_x outside [0, top wheel speed] or a v_y beyond
+again (v_x follows the wheels meanwhile; v_y restarts). The states are bounded: a v_x
+outside [-1 m/s, top wheel speed] or a v_y beyond
 45 deg of side slip (or non-finite) is re-initialised from the wheels and the tire model.
 
 Convergence: after (re)initialisation (start, bounds, or an a_y or yaw rate newly flagged
@@ -143,7 +144,12 @@ class VehicleStateEstimator:
                                      self._fz)
         self.last_monitor = checked
         if checked.passive:
-            self.reset()
+            # keep a v_x (the monitor's cross-checks need it) from the wheels; v_y restarts
+            wheels = np.asarray(checked.sample.wheel_speed, dtype=float)
+            wheels = wheels[np.isfinite(wheels)]
+            if self.vx is not None and wheels.size:
+                self.vx = float(np.median(wheels)) * self.v.wheel_radius
+            self._restart_lateral()
             return self._invalid(raw, f'sensor fault, passive: {checked.passive}', checked)
         s = checked.sample
         new = checked.faulty & ~self._faulty & LATERAL_INPUTS

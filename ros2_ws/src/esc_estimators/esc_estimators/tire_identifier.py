@@ -119,8 +119,9 @@ class AxleIdentifier:
 
 def lateral_quantities_trusted(state: StateEstimate) -> bool:
     """The state's slip angles and axle forces may be learnt from: OK, or DEGRADED only
-    because a channel the lateral state is not built from is substituted (a_x, a wheel
-    speed or pressure, engine torque, master-cylinder pressure)."""
+    because a channel the lateral state is not built from is substituted (a_x, whose
+    substitute comes from the wheels, a wheel speed, the engine torque, the
+    master-cylinder pressure)."""
     if state.status == StateStatus.OK:
         return True
     return state.status == StateStatus.DEGRADED and state.degraded_causes == Degraded.SENSOR \

@@ -87,14 +87,15 @@ def test_frozen_yaw_rate_is_caught_by_the_cross_check():
     assert flagged and flagged[0] < 2.0 and flagged[-1] < 2.0 + CFG.dequalification_s + 0.1
 
 
-def test_a_fault_that_keeps_coming_back_latches_and_is_in_the_fault_memory():
+def test_a_fault_that_keeps_coming_back_latches_the_telltale_not_the_esc():
     def corrupt(s):
         return replace(s, yaw_rate=math.nan) if s.step in (20, 60, 100) else s
     _, outs, pipeline = closed_loop('moderate_lane_change', corrupt)
     memory = pipeline.estimator.monitor.fault_memory()
     assert memory == [{'code': 'yaw_rate:not_finite', 'first_s': 0.4, 'last_s': 2.0, 'count': 3}]
+    # latched: the telltale stays on, but the channel is believed again when plausible
     assert outs[-1].state.sensor_faults_latched == BIT['yaw_rate']
-    assert outs[-1].state.sensor_faults & BIT['yaw_rate']        # latched: still substituted
+    assert outs[-1].state.sensor_faults == 0 and outs[-1].state.status == StateStatus.OK
     assert outs[99].state.sensor_faults_latched == 0 and outs[100].state.sensor_faults_latched
     pipeline.estimator.monitor.reset()                           # the workshop clears it
     assert pipeline.estimator.monitor.fault_memory() == []
