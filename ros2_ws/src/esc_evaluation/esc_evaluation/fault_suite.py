@@ -7,7 +7,8 @@
 Every case corrupts one thing the ESC receives (a sensor channel or the step counter,
 esc_plant_sim.faults) over a window at one of three phases of paper_high_mu_turn_brake:
 ``before`` the ESC acts (from 1.0 s), at its ``onset`` (from 1.6 s) and ``during`` the
-intervention while the driver brakes (from 4.2 s). Each run is recorded to a bag; every
+intervention while the driver brakes (from 4.2 s: the driver's ramp to 15 bar from 4.0 s
+is under way). Each run is recorded to a bag; every
 figure of the table is computed from the bags, against the fault-free run's bag:
 
 - spin-out, peak |beta| (truth) and its excess over the fault-free run (limit 0.5 deg);
@@ -20,8 +21,11 @@ figure of the table is computed from the bags, against the fault-free run's bag:
   master-cylinder pressure (by more than 0.5 bar) while the wheel's true slip has not
   exceeded the slip limiter's threshold in the last 0.5 s (safe-state steps count as
   delivered: the plant applies the master-cylinder pressure in them);
-- detected: the first step the estimator flags the channel (sensor_faults) or a node
-  rejects the counter; undetected steps are steps of the window the ESC used unflagged;
+- detected: s from the fault's start to the first step the estimator flags the faulted
+  channel (sensor_faults; for a counter fault: the first step with no state, the counter
+  rejected); undetected steps: steps of the window in which the ESC used the faulted
+  channel unflagged (none for counter faults: a duplicate or late message is ignored,
+  its step handled once);
 - recovery: the time after the fault window until, for the rest of the run, the
   estimator's beta and v_x errors against the truth are within the fault-free run's
   largest (+0.25 deg, +0.5 %, while moving), its status is no worse than the fault-free
@@ -40,6 +44,7 @@ import numpy as np
 from esc_bringup.run_stack import bag_series
 from esc_common import topics
 from esc_common.config import load_config
+from esc_common.signals import BIT
 from esc_coordinator.coordinator import CoordinatorConfig
 from esc_evaluation.runs import execute
 
@@ -166,9 +171,14 @@ def evaluate(case: Case, run: Series, clean: Series, coordinator: CoordinatorCon
     applied = pressure + np.where(relative, run.master - assumed, 0.0)[:, None]
     short = (applied < run.master[:, None] - 0.5e5) & ~slipping & ~safe[:, None]
     window = (run.time >= fault['start_s'] - 1e-9) & (run.time < fault['end_s'] - 1e-9)
-    flags = _by_step(run.state, 'sensor_faults', n, 0.0) > 0
-    missing = _by_step(run.state, 'step', n, -1.0) < 0          # no state published (rejected)
-    noticed = (flags | missing) & window
+    masks = _by_step(run.state, 'sensor_faults', n, 0.0).astype(np.int64)
+    if case.channel == 'step':                     # a rejected counter: no state for that step
+        flags = _by_step(run.state, 'step', n, -1.0) < 0
+    else:
+        bits = [BIT[case.channel]] if case.channel in BIT else [
+            BIT[f'{case.channel}[{fault["wheel"]}]']]
+        flags = (masks & bits[0]) > 0
+    noticed = flags & window
     detected = float(run.time[np.argmax(noticed)] - fault['start_s']) if noticed.any() else None
     return {'case': case.name, 'channel': case.channel, 'kind': case.kind, 'phase': case.phase,
             'fault': fault, 'spin_out': peak > 15.0, 'peak_beta_deg': round(peak, 2),
@@ -176,7 +186,7 @@ def evaluate(case: Case, run: Series, clean: Series, coordinator: CoordinatorCon
             'opposite_mz': round(float(opposite.max()), 1), 'pressures_ok': pressures_ok,
             'driver_pressure_short_steps': int(short.any(axis=1).sum()),
             'detected_after_s': None if detected is None else round(detected, 3),
-            'undetected_steps': int((window & ~flags & ~missing).sum()),
+            'undetected_steps': int((window & ~flags).sum()) if case.channel != 'step' else 0,
             'recovery_s': _recovery(run, clean, fault['end_s'], n)}
 
 
@@ -258,7 +268,8 @@ def run_suite(cases: list[Case], out: Path, bus: bool = False, domain: int = 0,
     bags.mkdir(parents=True)
     coordinator = load_config(CoordinatorConfig, 'esc_coordinator', 'coordinator.yaml', 'coordinator')
     clean = read(execute(SCENARIO, 'proposed', {}, bags / 'fault_free', bus, domain))
-    clean_spins = bool(np.degrees(np.max(np.abs(clean.beta))) > 15.0)
+    clean_moving = np.hypot(clean.vx, clean.vy) >= 2.0
+    clean_spins = bool(np.degrees(np.max(np.abs(clean.beta[clean_moving]))) > 15.0)
     rows = []
     started = time.monotonic()
     for i, case in enumerate(cases, 1):
@@ -281,6 +292,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument('--out', default='results/faults', help='output directory')
     parser.add_argument('--domain-id', type=int, default=0)
     parser.add_argument('--no-bags', action='store_true', help='delete each case bag when read')
+    parser.add_argument('--strict', action='store_true',
+                        help='exit 1 if any case misses a criterion (default: report only)')
     args = parser.parse_args(argv)
     out = Path(args.out)
     rows = run_suite(SUBSETS[args.cases](), out, args.bus, args.domain_id, not args.no_bags)
@@ -289,7 +302,7 @@ def main(argv: list[str] | None = None) -> int:
     failed = [r['case'] for r in rows if r['misses']]
     print(f'[fault_table] {len(rows) - len(failed)} of {len(rows)} cases pass every criterion; '
           f'table in {out / "fault_table.md"}', file=sys.stderr)
-    return 0
+    return 1 if failed and args.strict else 0
 
 
 if __name__ == '__main__':
