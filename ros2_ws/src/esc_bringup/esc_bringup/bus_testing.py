@@ -6,15 +6,16 @@ the test fails.
 """
 from collections.abc import Iterator
 import contextlib
+from pathlib import Path
 
 import domain_coordinator
 
 from esc_bringup.graph import InProcessNode, wait_for_graph, wait_until
 from esc_bringup.process_supervisor import ProcessSupervisor
-from esc_bringup.run_stack import bag_series, executable, node_env, params_file, ros_args
+from esc_bringup.run_stack import bag_series, executable, node_env, params_file, ros_args, start_stack
 
-__all__ = ['InProcessNode', 'bag_series', 'isolated_domain', 'start_node', 'wait_for_graph',
-           'wait_until']
+__all__ = ['InProcessNode', 'bag_series', 'isolated_domain', 'realtime_stack', 'start_node',
+           'wait_for_graph', 'wait_until']
 
 
 @contextlib.contextmanager
@@ -30,4 +31,16 @@ def start_node(sup: ProcessSupervisor, package: str, exe: str, domain: int,
     sup.start(name or exe, [executable(package, exe), *ros_args(params, file)], node_env(domain))
 
 
-
+def realtime_stack(work: Path, sup: ProcessSupervisor, domain: int, scenario: str,
+                   time_scale: float) -> Path:
+    """The whole stack (proposed ESC) and a real-time plant at ``time_scale``, started
+    and stepping (logs under ``work/logs``); returns the bag the recorder writes."""
+    bag = work / 'bag'
+    start_stack(sup, domain, 'proposed', bag, {})
+    start_node(sup, 'esc_plant_sim', 'plant_sim', domain,
+               {'scenario': scenario, 'mode': 'realtime', 'time_scale': time_scale,
+                'wait_for_controller': True, 'wait_for_subscribers': 3}, 'plant_sim.yaml')
+    log = work / 'logs' / 'plant_sim.log'
+    if not wait_until(lambda: log.exists() and 'stepping' in log.read_text(), 60):
+        raise RuntimeError(f'the plant did not start stepping within 60 s; logs in {log.parent}')
+    return bag

@@ -6,10 +6,10 @@ import numpy as np
 import pytest
 import yaml
 
-from esc_bringup.bus_testing import bag_series, isolated_domain, start_node, wait_until
+from esc_bringup.bus_testing import bag_series, isolated_domain, realtime_stack, start_node
 from esc_bringup.closed_loop import run_closed_loop
 from esc_bringup.process_supervisor import ProcessSupervisor
-from esc_bringup.run_stack import run_once, start_stack
+from esc_bringup.run_stack import run_once
 from esc_common import topics
 from esc_common.bag_io import read_messages
 from esc_common.metrics import spun_out
@@ -116,15 +116,9 @@ def test_killed_and_restarted_supervisor(tmp_path):
     """Real time at half speed (so a slow restart costs little sim time). Kill the
     supervisor while the ESC brakes in the turn: the coordinator falls back to the
     driver's pressure (safe_state) with a diagnostic; restart it: the ESC comes back."""
-    bag = tmp_path / 'restart'
     time_scale = 0.5
     with isolated_domain() as domain, ProcessSupervisor(tmp_path / 'logs') as sup:
-        start_stack(sup, domain, 'proposed', bag, {})
-        start_node(sup, 'esc_plant_sim', 'plant_sim', domain,
-                   {'scenario': HIGH, 'mode': 'realtime', 'time_scale': time_scale,
-                    'wait_for_controller': True, 'wait_for_subscribers': 3}, 'plant_sim.yaml')
-        log = tmp_path / 'logs' / 'plant_sim.log'
-        assert wait_until(lambda: log.exists() and 'stepping' in log.read_text(), 60)
+        bag = realtime_stack(tmp_path, sup, domain, HIGH, time_scale)
         time.sleep(2.2 / time_scale)                  # sim 2.2 s: the ESC acts from 1.7 s on
         sup.processes['supervisor'].required = False
         sup.processes['supervisor'].process.kill()

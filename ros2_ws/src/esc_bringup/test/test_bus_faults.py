@@ -9,10 +9,10 @@ import time
 import numpy as np
 import pytest
 
-from esc_bringup.bus_testing import bag_series, isolated_domain, start_node, wait_until
+from esc_bringup.bus_testing import bag_series, isolated_domain, realtime_stack, start_node
 from esc_bringup.closed_loop import run_closed_loop
 from esc_bringup.process_supervisor import ProcessSupervisor
-from esc_bringup.run_stack import run_once, start_stack
+from esc_bringup.run_stack import run_once
 from esc_common import topics
 from esc_common.bag_io import read_messages
 from esc_common.metrics import spun_out
@@ -82,17 +82,6 @@ def test_far_ahead_step_counter_is_rejected_and_costs_one_step(tmp_path):
     assert np.max(np.abs(truth['beta'] - offline.recording.truth['beta'])) <= 1e-9
 
 
-def realtime_stack(tmp_path, sup, domain, time_scale: float):
-    bag = tmp_path / 'bag'
-    start_stack(sup, domain, 'proposed', bag, {})
-    start_node(sup, 'esc_plant_sim', 'plant_sim', domain,
-               {'scenario': HIGH, 'mode': 'realtime', 'time_scale': time_scale,
-                'wait_for_controller': True, 'wait_for_subscribers': 3}, 'plant_sim.yaml')
-    log = tmp_path / 'logs' / 'plant_sim.log'
-    assert wait_until(lambda: log.exists() and 'stepping' in log.read_text(), 60)
-    return bag
-
-
 def longest_run(mask: np.ndarray) -> tuple[int, int]:
     edges = np.flatnonzero(np.diff(np.r_[0, mask.astype(int), 0]))
     return max(zip(edges[::2], edges[1::2], strict=True), key=lambda run: run[1] - run[0])
@@ -104,7 +93,7 @@ def test_stopped_estimator_gives_safe_state_then_the_esc_returns(tmp_path):
     supervisor reports its missing input, and after SIGCONT the ESC acts again."""
     time_scale = 0.5
     with isolated_domain() as domain, ProcessSupervisor(tmp_path / 'logs') as sup:
-        bag = realtime_stack(tmp_path, sup, domain, time_scale)
+        bag = realtime_stack(tmp_path, sup, domain, HIGH, time_scale)
         time.sleep(2.2 / time_scale)
         pid = sup.processes['estimator'].process.pid
         os.kill(pid, signal.SIGSTOP)
@@ -131,7 +120,7 @@ def test_restarted_estimator_is_never_ok_while_its_side_slip_is_wrong(tmp_path):
     never OK while its beta is more than 1 deg off, and the ESC holds the car."""
     time_scale = 0.5
     with isolated_domain() as domain, ProcessSupervisor(tmp_path / 'logs') as sup:
-        bag = realtime_stack(tmp_path, sup, domain, time_scale)
+        bag = realtime_stack(tmp_path, sup, domain, HIGH, time_scale)
         time.sleep(1.2 / time_scale)
         sup.processes['estimator'].required = False
         sup.processes['estimator'].process.kill()
