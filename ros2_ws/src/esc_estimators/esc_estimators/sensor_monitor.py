@@ -227,7 +227,7 @@ class SensorMonitor:
         ref = {n: not failures[n] and not self.signals[n].faulty for n in SIGNALS}
         r = values['yaw_rate']
         ay = values['ay']                    # (its roll term is small against the tolerance)
-        r_wheel = self._wheel_yaw_rate(s, values, ref)
+        r_wheel = self._wheel_yaw_rate(values, ref)
         tol = cfg.yaw_rate_tolerance + cfg.yaw_rate_tolerance_rel * abs(r)
         steady = self._steady(s, values, ref, rdot)
         suspects: dict[str, str] = {}
@@ -284,24 +284,26 @@ class SensorMonitor:
             self._steady_since = None
         return self._steady_since is not None and s.time - self._steady_since >= STEADY_S - 1e-9
 
-    def _wheel_torques(self, s: SensorSample, signed: bool = False) -> np.ndarray:
-        """N m at each wheel: drive plus brake (signed: drive positive, brake negative)."""
+    def _wheel_torques(self, values: dict[str, float], signed: bool = False) -> np.ndarray:
+        """N m at each wheel from the given (checked or believed) values: drive plus brake
+        (signed: drive positive, brake negative); NaN where a value is not finite."""
         v = self.v
-        drive = s.engine_torque * v.overall_ratio * v.driveline_efficiency
-        brake = np.array(v.brake_gains) * np.maximum(np.asarray(s.brake_pressure, float), 0.0)
+        drive = values['engine_torque'] * v.overall_ratio * v.driveline_efficiency
+        pressure = np.array([values[f'brake_pressure[{i}]'] for i in range(4)])
+        brake = np.array(v.brake_gains) * np.maximum(pressure, 0.0)
         share = np.asarray(v.drive_share)
         return drive * share - brake if signed else np.abs(drive) * share + brake
 
-    def _free_wheels(self, s: SensorSample, good: dict[str, bool]) -> list[bool]:
+    def _free_wheels(self, values: dict[str, float], good: dict[str, bool]) -> list[bool]:
         """Wheels whose drive and brake torque leave them within FREE_TORQUE_SLIP of pure
         rolling (slip = torque / (R C_x)), with plausible speed and pressure signals."""
         limit = FREE_TORQUE_SLIP * self.v.longitudinal_stiffness * self.v.wheel_radius   # N m
-        torque = self._wheel_torques(s)
-        return [good[f'wheel_speed[{i}]'] and good[f'brake_pressure[{i}]'] and torque[i] < limit
-                for i in range(4)]
+        torque = self._wheel_torques(values)
+        return [good[f'wheel_speed[{i}]'] and good[f'brake_pressure[{i}]'] and good['engine_torque']
+                and bool(torque[i] < limit) for i in range(4)]
 
-    def _wheel_yaw_rate(self, s: SensorSample, values: dict[str, float],
-                        good: dict[str, bool], braked: bool = False) -> float | None:
+    def _wheel_yaw_rate(self, values: dict[str, float], good: dict[str, bool],
+                        braked: bool = False) -> float | None:
         """r from the wheel-speed difference of an axle: v_right - v_left = r x track
         (x cos(delta) in front), each wheel's speed corrected by its linear-tire slip
         kappa = T / (R C_x F_z / F_z,static). The axle with less slip is used if both its
@@ -310,7 +312,7 @@ class SensorMonitor:
         v, rw = self.v, self.v.wheel_radius
         # C_x grows with the load (brush model): scale the file's value by F_z / static F_z
         load = np.maximum(self._fz, 1.0) / np.asarray(v.static_loads())
-        torque = self._wheel_torques(s, signed=True)
+        torque = self._wheel_torques(values, signed=True)
         kappa = torque / (v.longitudinal_stiffness * rw * load)
         linear = np.abs(torque) / rw < 0.5 * self._mu * np.maximum(self._fz, 0.0)
         limit = BRAKED_SLIP if braked else FREE_TORQUE_SLIP
@@ -333,7 +335,7 @@ class SensorMonitor:
                       ref: dict[str, bool], vx: float, test) -> None:
         cfg, rw = self.cfg, self.v.wheel_radius
         speeds = np.array([values[f'wheel_speed[{i}]'] for i in range(4)]) * rw
-        free = self._free_wheels(s, {**ref, **{f'wheel_speed[{i}]': True for i in range(4)}})
+        free = self._free_wheels(values, {**ref, **{f'wheel_speed[{i}]': True for i in range(4)}})
         for i in range(4):
             others = [speeds[j] for j in range(4) if j != i and ref[f'wheel_speed[{j}]']]
             if len(others) < 3 or failures[f'wheel_speed[{i}]'] or not free[i]:
@@ -353,7 +355,7 @@ class SensorMonitor:
             else:
                 raw = (mean - self._wheel_ref_speed) / cfg.period
                 self._wheel_acc += 0.2 * (raw - self._wheel_acc)
-                if not failures['ax'] and abs(s.yaw_rate) * vx < 0.3 * GRAVITY:
+                if not failures['ax'] and ref['yaw_rate'] and abs(values['yaw_rate']) * vx < 0.3 * GRAVITY:
                     test('ax', abs(values['ax'] - self._wheel_acc) > cfg.longitudinal_tolerance)
             self._wheel_ref_speed = mean
         else:
@@ -441,7 +443,7 @@ class SensorMonitor:
                     continue
                 out[f'wheel_speed[{i}]'] = vx / self.v.wheel_radius
         if not good['yaw_rate']:
-            r_wheel = self._wheel_yaw_rate(s, out, good, braked=True)
+            r_wheel = self._wheel_yaw_rate(out, good, braked=True)
             sig = self.signals['yaw_rate']
             if r_wheel is not None:
                 out['yaw_rate'] = r_wheel

@@ -132,6 +132,9 @@ class VehicleStateEstimator:
         self._trust = 0.0
         self._init_vy = True
         self._model_ay = None
+        self._rdot = 0.0
+        self._fz = None
+        self._faulty = 0
         self._yaw_acc.reset()
         self._beta_rate.reset()
         for f in self._wheel_acc:
