@@ -62,6 +62,18 @@ def test_bag_holds_every_message_each_publisher_sent(lockstep_runs):
             assert summary['recorded'][topic] == n, topic
 
 
+def test_every_stamp_lies_within_the_run(lockstep_runs):
+    """Log time and header stamp of every message (diagnostics of start-up, heartbeats
+    and shutdown included) lie within [first step, last step] +- 1 s: no wall time."""
+    for bag, _ in lockstep_runs:
+        clock = [stamp for _, stamp, _ in read_messages(bag, [topics.CLOCK])]
+        low, high = clock[0] - 1_000_000_000, clock[-1] + 1_000_000_000
+        for topic, stamp, msg in read_messages(bag):
+            header = msg.header.stamp if hasattr(msg, 'header') else msg.clock
+            assert low <= stamp <= high, (topic, stamp)
+            assert low <= header.sec * 1_000_000_000 + header.nanosec <= high, topic
+
+
 def test_lockstep_is_reproducible(lockstep_runs):
     (a, sa), (b, sb) = lockstep_runs
     assert sa['lockstep_timeouts'] == sb['lockstep_timeouts'] == 0
