@@ -14,7 +14,8 @@ estimator:
     linear_utilisation: 0.5
     saturated_utilisation: 0.85
     min_speed: 2.0
-    convergence_s: 0.2            # s of trusted tire-model observer before OK (1 / lateral_gain)
+    convergence_s: 0.5            # s of trusted observer before OK: lateral_gain x 0.5 s = 2.5 time
+                                  # constants, a 10 deg start error decays below 1 deg
     # sensor monitor (esc_estimators/sensor_monitor.py, MonitorConfig)
     qualification_s: 0.1          # a cross-check fails 5 samples in a row before it flags
     dequalification_s: 0.3        # plausible for 15 samples before a channel is believed again
