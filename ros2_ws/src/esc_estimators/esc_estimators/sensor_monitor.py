@@ -54,6 +54,7 @@ What replaces a faulty channel (the estimator never uses a flagged value):
 - ``steering_wheel_angle``, ``engine_torque``: held at the last plausible value for at
   most ``hold_max_s``, then passive (INVALID).
 """
+from collections.abc import Callable
 from dataclasses import dataclass, field
 import math
 
@@ -161,7 +162,8 @@ class SensorMonitor:
         self._rolling: tuple[int, ...] = ()
         self._steady_since: float | None = None
         self._previous_steer: float | None = None
-        self._fz = np.asarray(vehicle.static_loads(), dtype=float)
+        self._static_fz = np.asarray(vehicle.static_loads(), dtype=float)
+        self._fz = self._static_fz
         self._mu = vehicle.mu_prior
         self._yaw_out: float | None = None      # the yaw rate handed on last step
         self._steer_gradient = vehicle.mass * (
@@ -185,13 +187,13 @@ class SensorMonitor:
         """Check sample ``s`` given the estimator's previous v_x, r_dot, its tire-model
         a_y (None before the first step), the identified mu and its wheel loads (None:
         static); return the believed sample."""
-        self._fz = np.asarray(self.v.static_loads() if fz is None else fz, dtype=float)
+        self._fz = self._static_fz if fz is None else np.asarray(fz, dtype=float)
         self._mu = mu
         values = self._values(s)
         failures = {name: self._signal_check(name, x, s.time) for name, x in values.items()}
         confirmed: set[str] = set()
         if vx is not None and vx > MIN_CHECK_SPEED:
-            confirmed = self._cross_checks(s, values, failures, vx, yaw_acceleration, mu)
+            confirmed = self._cross_checks(s, values, failures, vx, yaw_acceleration)
         for name, reason in failures.items():
             self._debounce(name, reason, values[name], s.time, name in confirmed)
         return self._substitute(s, values, vx, model_ay)
@@ -218,7 +220,7 @@ class SensorMonitor:
         return ''
 
     def _cross_checks(self, s: SensorSample, values: dict[str, float], failures: dict[str, str],
-                      vx: float, rdot: float, mu: float) -> set[str]:
+                      vx: float, rdot: float) -> set[str]:
         """Model cross-checks; a channel failing one for qualification_s gets it as its
         failure. Returns the channels a cross-check confirmed in this sample. A channel is
         tested whether or not it is flagged (so a flag can be confirmed or lifted); only
@@ -229,7 +231,7 @@ class SensorMonitor:
         ay = values['ay']                    # (its roll term is small against the tolerance)
         r_wheel = self._wheel_yaw_rate(values, ref)
         tol = cfg.yaw_rate_tolerance + cfg.yaw_rate_tolerance_rel * abs(r)
-        steady = self._steady(s, values, ref, rdot)
+        steady = self._steady(s, values, rdot)
         suspects: dict[str, str] = {}
         confirmed: set[str] = set()
 
@@ -252,11 +254,11 @@ class SensorMonitor:
                  and abs(ay - r_wheel * vx) > cfg.lateral_tolerance)
         if r_wheel is not None and ref['yaw_rate'] and ref['ay'] and steady \
                 and not failures['steering_wheel_angle'] and abs(r - r_wheel) < tol \
-                and abs(ay) < 0.4 * mu * GRAVITY:
+                and abs(ay) < 0.4 * self._mu * GRAVITY:
             delta = values['steering_wheel_angle'] / v.steering_ratio
             r_model = vx * delta / (v.wheelbase + self._steer_gradient * vx * vx)
             test('steering_wheel_angle', abs(r - r_model) > tol + cfg.yaw_rate_tolerance)
-        self._wheel_checks(s, values, failures, ref, vx, test)
+        self._wheel_checks(values, failures, ref, vx, test)
         for name in SIGNALS:
             sig = self.signals[name]
             if name in suspects:
@@ -268,8 +270,7 @@ class SensorMonitor:
                 sig.suspect_since = None
         return confirmed
 
-    def _steady(self, s: SensorSample, values: dict[str, float], good: dict[str, bool],
-                rdot: float) -> bool:
+    def _steady(self, s: SensorSample, values: dict[str, float], rdot: float) -> bool:
         """Quasi-steady for STEADY_S: small r_dot and a hand wheel held still (where
         a_y = r v_x and the bicycle model hold)."""
         steer, previous = values['steering_wheel_angle'], self._previous_steer
@@ -311,7 +312,7 @@ class SensorMonitor:
         rolling (for a check), or BRAKED_SLIP (``braked``: for a substitute)."""
         v, rw = self.v, self.v.wheel_radius
         # C_x grows with the load (brush model): scale the file's value by F_z / static F_z
-        load = np.maximum(self._fz, 1.0) / np.asarray(v.static_loads())
+        load = np.maximum(self._fz, 1.0) / self._static_fz
         torque = self._wheel_torques(values, signed=True)
         kappa = torque / (v.longitudinal_stiffness * rw * load)
         linear = np.abs(torque) / rw < 0.5 * self._mu * np.maximum(self._fz, 0.0)
@@ -331,8 +332,10 @@ class SensorMonitor:
             return (centre[1] - centre[0]) / track
         return None
 
-    def _wheel_checks(self, s: SensorSample, values: dict[str, float], failures: dict[str, str],
-                      ref: dict[str, bool], vx: float, test) -> None:
+    def _wheel_checks(self, values: dict[str, float], failures: dict[str, str],
+                      ref: dict[str, bool], vx: float, test: Callable[[str, bool], None]) -> None:
+        """Each free wheel against the other three; a_x against the free wheels' speed
+        derivative (``test(name, fails)`` records the outcome)."""
         cfg, rw = self.cfg, self.v.wheel_radius
         speeds = np.array([values[f'wheel_speed[{i}]'] for i in range(4)]) * rw
         free = self._free_wheels(values, {**ref, **{f'wheel_speed[{i}]': True for i in range(4)}})
@@ -420,19 +423,18 @@ class SensorMonitor:
         out = dict(values)
         good = {n: not self.signals[n].faulty for n in SIGNALS}
         if not good['master_cylinder_pressure']:
-            sig = self.signals['master_cylinder_pressure']
-            held = sig.last_good is not None and s.time - sig.last_good_time <= self.cfg.hold_max_s
             # an estimate the coordinator commands relative to (the plant's hydraulics add
             # the true pressure's difference); unknown (NaN, safe state) after hold_max_s
-            out['master_cylinder_pressure'] = sig.last_good if held else math.nan
+            held = self._held('master_cylinder_pressure', s.time)
+            out['master_cylinder_pressure'] = math.nan if held is None else held
         for name in HELD:
             if good[name]:
                 continue
-            sig = self.signals[name]
-            if sig.last_good is None or s.time - sig.last_good_time > self.cfg.hold_max_s:
-                passive.append(f'{name} faulty ({sig.reason}), no value to hold')
+            held = self._held(name, s.time)
+            if held is None:
+                passive.append(f'{name} faulty ({self.signals[name].reason}), no value to hold')
             else:
-                out[name] = sig.last_good
+                out[name] = held
         for i in range(4):
             if not good[f'brake_pressure[{i}]']:
                 out[f'brake_pressure[{i}]'] = out['master_cylinder_pressure']
@@ -444,13 +446,12 @@ class SensorMonitor:
                 out[f'wheel_speed[{i}]'] = vx / self.v.wheel_radius
         if not good['yaw_rate']:
             r_wheel = self._wheel_yaw_rate(out, good, braked=True)
-            sig = self.signals['yaw_rate']
             if r_wheel is not None:
                 out['yaw_rate'] = r_wheel
-            elif self._yaw_out is not None and s.time - sig.last_good_time <= self.cfg.hold_max_s:
+            elif self._yaw_out is not None and self._held('yaw_rate', s.time) is not None:
                 out['yaw_rate'] = self._yaw_out                   # hold the last believed r
             else:
-                passive.append(f'yaw_rate faulty ({sig.reason}), no reference')
+                passive.append(f'yaw_rate faulty ({self.signals["yaw_rate"].reason}), no reference')
         self._yaw_out = out['yaw_rate']
         if not good['ay']:
             if model_ay is None:
@@ -458,10 +459,8 @@ class SensorMonitor:
             else:
                 out['ay'] = model_ay
         if not good['ax']:
-            sig = self.signals['ax']
-            held = sig.last_good if sig.last_good is not None \
-                and s.time - sig.last_good_time <= self.cfg.hold_max_s else 0.0
-            out['ax'] = self._wheel_acc if self._wheel_ref_speed is not None else held
+            held = self._held('ax', s.time)
+            out['ax'] = self._wheel_acc if self._wheel_ref_speed is not None else (held or 0.0)
         believed = SensorSample(
             step=s.step, time=s.time, steering_wheel_angle=out['steering_wheel_angle'],
             wheel_speed=np.array([out[f'wheel_speed[{i}]'] for i in range(4)]),
@@ -470,6 +469,13 @@ class SensorMonitor:
             brake_pressure=np.array([out[f'brake_pressure[{i}]'] for i in range(4)]),
             ax=out['ax'], ay=out['ay'], yaw_rate=out['yaw_rate'])
         return MonitorResult(believed, faulty, latched, reasons, '; '.join(passive))
+
+    def _held(self, name: str, t: float) -> float | None:
+        """The channel's last plausible value if it is at most hold_max_s old, else None."""
+        sig = self.signals[name]
+        if sig.last_good is None or t - sig.last_good_time > self.cfg.hold_max_s:
+            return None
+        return sig.last_good
 
     def fault_memory(self) -> list[dict]:
         """The fault memory, oldest first: code, first / last occurrence (s), count."""

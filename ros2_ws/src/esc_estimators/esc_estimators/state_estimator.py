@@ -42,7 +42,7 @@ import numpy as np
 
 from esc_common import brush_tire
 from esc_common.config import spec
-from esc_common.signals import BIT, SIGNALS, Degraded, SensorSample, StateEstimate, StateStatus, TireEstimate
+from esc_common.signals import BIT, Degraded, SensorSample, StateEstimate, StateStatus, TireEstimate
 from esc_common.vehicle import GRAVITY, VehicleParams
 from esc_common.vehicle_geometry import moment_arms, positions, steer_angles, wheel_velocities
 from esc_estimators.filters import FilteredDerivative
@@ -105,7 +105,6 @@ class VehicleStateEstimator:
         self._rdot = 0.0
         self._fz: np.ndarray | None = None
         self._faulty = 0
-        self.last_monitor: MonitorResult | None = None
 
     @staticmethod
     def _static_roll_gain(v: VehicleParams) -> float:
@@ -145,7 +144,6 @@ class VehicleStateEstimator:
         v, cfg, dt = self.v, self.cfg, self.cfg.period
         checked = self.monitor.check(raw, self.vx, self._rdot, self._model_ay, tires.mu,
                                      self._fz)
-        self.last_monitor = checked
         if checked.passive:
             # keep a v_x (the monitor's cross-checks need it) from the wheels; v_y restarts
             wheels = np.asarray(checked.sample.wheel_speed, dtype=float)
@@ -345,8 +343,3 @@ class VehicleStateEstimator:
             slip_ratio=zeros.copy(), slip_angle=zeros.copy(), sensor_faults=checked.faulty,
             sensor_faults_latched=checked.latched, master_cylinder_pressure=0.0,
             brake_pressure=zeros.copy())
-
-    @staticmethod
-    def fault_names(mask: int) -> list[str]:
-        """Names of the signals set in a sensor_faults bit mask."""
-        return [name for i, name in enumerate(SIGNALS) if mask >> i & 1]
