@@ -53,7 +53,7 @@ class EscNode(Node):
         self.last_stamp = Time()
         self._last_input = time.monotonic()
         self._silent = False
-        self.sent: dict[str, int] = {topics.DIAGNOSTICS: 0}
+        self.sent: dict[str, int] = {}        # per published topic (diagnostics: self.diag.count)
         self.watch = Stopwatch()
         self.level = OK
         self.message = 'waiting for input'
@@ -99,7 +99,6 @@ class EscNode(Node):
             'step': self.last_step, 'rejected_steps': counts.rejected,
             'duplicate_steps': counts.duplicate, 'late_steps': counts.late,
             'resyncs': counts.resyncs, 'ignored_inputs': self.inputs.ignored})
-        self.sent[topics.DIAGNOSTICS] = self.diag.count
 
     def _heartbeat(self) -> None:
         """Liveness: ERROR 'no input for X s' when the driving topic has been silent for
@@ -116,7 +115,6 @@ class EscNode(Node):
                           f'no input on {self.driving} for {silent_for:.1f} s',
                           {'step': self.last_step, 'telltale': 'on', 'input': self.driving,
                            'silent_s': f'{silent_for:.1f}'})
-        self.sent[topics.DIAGNOSTICS] = self.diag.count
 
     def publisher(self, msg_type, topic: str):
         pub = self.create_publisher(msg_type, topic, self.qos)
@@ -164,16 +162,14 @@ class EscNode(Node):
                 'step': step, 'processing_time_ms': f'{1e3 * self.watch.last:.3f}',
                 'processing_time_mean_ms': f'{1e3 * self.watch.mean:.3f}',
                 'input_age_ms': f'{1e3 * values.pop("input_age", 0.0):.3f}', **values})
-            self.sent[topics.DIAGNOSTICS] = self.diag.count
 
     def finish(self, executor: SingleThreadedExecutor) -> None:
         """Final diagnostics with the published counts, acknowledged before exit."""
         from rclpy.duration import Duration
-        counts = {f'published[{t}]': n for t, n in self.sent.items() if t != topics.DIAGNOSTICS}
+        counts = {f'published[{t}]': n for t, n in self.sent.items()}
         counts[f'published[{topics.DIAGNOSTICS}]'] = self.diag.count + 1   # this one included
         self.diag.publish(self.last_stamp, self.level, 'shutdown',
                           {'step': self.last_step, **counts})
-        self.sent[topics.DIAGNOSTICS] = self.diag.count
         for pub in [*self._pubs.values(), self.diag.pub]:
             pub.wait_for_all_acked(Duration(seconds=2))
         self.timing.close()
