@@ -48,7 +48,8 @@ class Verdict(Enum):
 
 @dataclass
 class StepCounts:
-    accepted: int = 0
+    """Messages a gate did not simply accept (for the diagnostics)."""
+
     duplicate: int = 0
     late: int = 0
     rejected: int = 0
@@ -103,7 +104,6 @@ class StepGate:
             self.last = step
             self._recent.add(step)
             self._recent = {s for s in self._recent if s >= step - self.max_gap}
-            self.counts.accepted += 1
         elif verdict is Verdict.DUPLICATE:
             self.counts.duplicate += 1
             self.last_reason = f'duplicate step {step} ignored'

@@ -16,10 +16,10 @@ from esc_common.step_gate import StepGate, Verdict
 class StepInputs:
     """Step-keyed inputs of one node: the driving topic gated, the others windowed."""
 
-    def __init__(self, driving: str, keep: int = 200, gate: StepGate | None = None) -> None:
+    def __init__(self, driving: str, keep: int = 200) -> None:
         self.driving = driving
         self.keep = keep
-        self.gate = gate or StepGate()
+        self.gate = StepGate()
         self.by_topic: dict[str, dict[int, Any]] = {}
         self.arrival: dict[int, float] = {}
         self.processed = -1            # newest step the node has produced an output for
