@@ -34,6 +34,7 @@ figure of the table is computed from the bags, against the fault-free run's bag:
 import argparse
 from dataclasses import dataclass
 import json
+import math
 from pathlib import Path
 import shutil
 import sys
@@ -42,7 +43,7 @@ import time
 import numpy as np
 
 from esc_bringup.run_stack import bag_series
-from esc_common import topics
+from esc_common import metrics, topics
 from esc_common.config import load_config
 from esc_common.signals import BIT
 from esc_coordinator.coordinator import CoordinatorConfig
@@ -149,9 +150,8 @@ def _by_step(series: dict[str, np.ndarray], name: str, steps: int, fill: float) 
 def evaluate(case: Case, run: Series, clean: Series, coordinator: CoordinatorConfig) -> dict:
     """The table row of one case (see the module docstring for each figure)."""
     n = len(run.time)
-    moving = np.hypot(run.vx, run.vy) >= 2.0
-    peak = float(np.degrees(np.max(np.abs(run.beta[moving]))))
-    clean_peak = float(np.degrees(np.max(np.abs(clean.beta[np.hypot(clean.vx, clean.vy) >= 2.0]))))
+    peak = math.degrees(metrics.peak_abs_beta(run.beta, run.vx, run.vy))
+    clean_peak = math.degrees(metrics.peak_abs_beta(clean.beta, clean.vx, clean.vy))
     fault = case.fault()
     mz = _by_step(run.mz, 'mz', n, 0.0)
     mz0 = _by_step(clean.mz, 'mz', n, 0.0)
@@ -181,7 +181,8 @@ def evaluate(case: Case, run: Series, clean: Series, coordinator: CoordinatorCon
     noticed = flags & window
     detected = float(run.time[np.argmax(noticed)] - fault['start_s']) if noticed.any() else None
     return {'case': case.name, 'channel': case.channel, 'kind': case.kind, 'phase': case.phase,
-            'fault': fault, 'spin_out': peak > 15.0, 'peak_beta_deg': round(peak, 2),
+            'fault': fault, 'spin_out': metrics.spun_out(run.beta, run.vx, run.vy),
+            'peak_beta_deg': round(peak, 2),
             'beta_excess_deg': round(peak - clean_peak, 2),
             'opposite_mz': round(float(opposite.max()), 1), 'pressures_ok': pressures_ok,
             'driver_pressure_short_steps': int(short.any(axis=1).sum()),
@@ -204,8 +205,8 @@ def _recovery(run: Series, clean: Series, end: float, n: int) -> float | None:
     status is OK and no channel is flagged; None if that never happens."""
     beta_err, vx_err = _errors(run, n)
     clean_beta, clean_vx = _errors(clean, len(clean.time))
-    moving = np.hypot(run.vx[:n], run.vy[:n]) >= 2.0
-    clean_moving = np.hypot(clean.vx, clean.vy) >= 2.0
+    moving = metrics.moving(run.vx[:n], run.vy[:n])
+    clean_moving = metrics.moving(clean.vx, clean.vy)
     clean_status = _by_step(clean.state, 'status', n, 2.0)
     ok = (beta_err <= np.nanmax(clean_beta[clean_moving]) + 0.25) \
         & (vx_err <= np.nanmax(clean_vx[clean_moving]) + 0.005) \
@@ -268,8 +269,7 @@ def run_suite(cases: list[Case], out: Path, bus: bool = False, domain: int = 0,
     bags.mkdir(parents=True)
     coordinator = load_config(CoordinatorConfig, 'esc_coordinator', 'coordinator.yaml', 'coordinator')
     clean = read(execute(SCENARIO, 'proposed', {}, bags / 'fault_free', bus, domain))
-    clean_moving = np.hypot(clean.vx, clean.vy) >= 2.0
-    clean_spins = bool(np.degrees(np.max(np.abs(clean.beta[clean_moving]))) > 15.0)
+    clean_spins = metrics.spun_out(clean.beta, clean.vx, clean.vy)
     rows = []
     started = time.monotonic()
     for i, case in enumerate(cases, 1):
