@@ -118,11 +118,12 @@ def test_a_misspelt_parameter_is_warned_about_and_refused_in_strict_mode(tmp_pat
     base = [ROS2, 'run', 'esc_supervisor', 'supervisor', '--ros-args', *files]
     with isolated_domain() as domain:
         env = node_env(domain)
+        # the refused one first: its publisher, gone, must not count as one of the two below
+        code, _, err = run_all([base + ['-p', 'horizn:=4', '-p', 'strict_parameters:=true']], env,
+                               tmp_path)[0]
         running = [subprocess.Popen(c, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
                    for c in (base + ['-p', 'horizn:=4'], base + ['-p', 'strict_parameters:=true'])]
         try:
-            code, _, err = run_all([base + ['-p', 'horizn:=4', '-p', 'strict_parameters:=true']], env,
-                                   tmp_path)[0]
             assert wait_for_graph(domain, {'/esc/yaw_moment_command': (2, 0)}, timeout=30.0)
             for p in running:
                 assert p.poll() is None

@@ -343,11 +343,11 @@ def run_node(factory: Callable[[StopFlag], Node], args: Sequence[str] | None = N
     if ros.wants_help:
         print(help_text(factory, factory.__module__.split('.')[0], Path(argv[0]).name, STANDARD_DOCS))
         return 0
+    stop = StopFlag()       # before rclpy.init: a signal during start-up is not lost (and a
+    stop.install()          # SIGINT inherited as ignored, e.g. in a background job, is heard)
     problem = command_line_problem(ros, name) or init_rclpy(argv)
     if problem:
         return fail(name, problem)
-    stop = StopFlag()
-    stop.install()
     node = None
     try:
         node = factory(stop)
