@@ -19,6 +19,6 @@ setup(
     extras_require={'test': ['pytest']},
     entry_points={'console_scripts': [
         'run_stack = esc_bringup.run_stack:main',
-        'replay = esc_bringup.replay:main',
+        'replay = esc_bringup.deprecated:replay',
     ]},
 )

@@ -3,12 +3,10 @@
 <package format="3">
   <name>esc_common</name>
   <version>0.1.0</version>
-  <description>Shared pieces of the ESC stack: wheel order, vehicle parameters, config validation, topic names and QoS, node helpers.</description>
+  <description>The ESC stack's ROS-free domain: the data the blocks exchange (signals), vehicle parameters, configuration and its validation, tire and geometry helpers, metrics, step counters, topic names.</description>
   <maintainer email="esc-stack@example.org">ESC stack maintainers</maintainer>
   <license>Apache-2.0</license>
 
-  <exec_depend>rclpy</exec_depend>
-  <exec_depend>esc_interfaces</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
   <test_depend>python3-pytest</test_depend>

@@ -8,6 +8,8 @@
   <license>Apache-2.0</license>
 
   <exec_depend>esc_common</exec_depend>
+  <exec_depend>esc_pipeline</exec_depend>
+  <exec_depend>esc_ros</exec_depend>
   <exec_depend>esc_bringup</exec_depend>
   <exec_depend>esc_plant_sim</exec_depend>
   <exec_depend>python3-scipy</exec_depend>

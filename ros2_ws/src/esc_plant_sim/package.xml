@@ -3,12 +3,13 @@
 <package format="3">
   <name>esc_plant_sim</name>
   <version>0.1.0</version>
-  <description>Vehicle plant simulator for the ESC stack (planar body, roll, four wheels, Magic Formula tires, brake hydraulics, driver), its node, the bag recorder and the offline runner.</description>
+  <description>Vehicle plant simulator for the ESC stack (planar body, roll, four wheels, Magic Formula tires, brake hydraulics, driver), its node and the offline runner.</description>
   <maintainer email="esc-stack@example.org">ESC stack maintainers</maintainer>
   <license>Apache-2.0</license>
 
   <exec_depend>rclpy</exec_depend>
   <exec_depend>esc_common</exec_depend>
+  <exec_depend>esc_ros</exec_depend>
   <exec_depend>esc_interfaces</exec_depend>
   <exec_depend>rosgraph_msgs</exec_depend>
   <exec_depend>diagnostic_msgs</exec_depend>

@@ -18,15 +18,15 @@ setup(
     zip_safe=True,
     maintainer='ESC stack maintainers',
     maintainer_email='esc-stack@example.org',
-    description='Vehicle plant simulator, recorder and offline runner of the ESC stack.',
+    description='Vehicle plant simulator and offline runner of the ESC stack.',
     license='Apache-2.0',
     extras_require={'test': ['pytest']},
     entry_points={
         'console_scripts': [
             'plant_sim = esc_plant_sim.plant_sim_node:main',
-            'recorder = esc_plant_sim.recorder_node:main',
+            'recorder = esc_plant_sim.deprecated:recorder',
             'offline_run = esc_plant_sim.offline_cli:main',
-            'bag_recover = esc_plant_sim.bag_recover:main',
+            'bag_recover = esc_plant_sim.deprecated:bag_recover',
         ],
     },
 )

@@ -9,7 +9,6 @@ under bags/, and print a summary computed from the bag.
 Each run checks that the bag holds every message each node published.
 """
 import argparse
-from collections import Counter
 from datetime import UTC, datetime
 import json
 import os
@@ -20,17 +19,17 @@ import sys
 import tempfile
 
 from ament_index_python.packages import get_package_prefix, get_package_share_directory
-import numpy as np
 import yaml
 
 from esc_bringup.graph import wait_for_graph
 from esc_bringup.process_supervisor import ProcessSupervisor
-from esc_common import metrics, topics
-from esc_common.bag_io import read_messages, topic_counts
+from esc_common import topics
 from esc_common.validation import ConfigError
 from esc_common.vehicle import load_vehicle
 from esc_plant_sim.offline_cli import parse_overrides
 from esc_plant_sim.scenario import load_scenario
+from esc_ros.bag_analysis import bag_summary, delivery_counts
+from esc_ros.bag_io import topic_counts
 from esc_supervisor.supervisor import VARIANTS
 
 #: CPU niceness of the processes off the sensor -> brake critical path (the identifier's
@@ -47,8 +46,6 @@ ESC_GRAPH = {topics.absolute(topics.VEHICLE_STATE): (1, 4),
 #: not turn into a wall-clock-dependent fallback; half the plant's timeout still gives
 #: a safe-state command before the plant gives up. Real time keeps the ECU's 0.1 s.
 LOCKSTEP_INPUT_TIMEOUT_S = 0.5
-#: the plant's DiagnosticStatus name (its summary, not a shutdown status, reports its count)
-PLANT_DIAGNOSTICS = 'esc_plant_sim: plant_sim'
 #: every node refuses a parameter it does not declare (a misspelling in a run is an error)
 STRICT = {'strict_parameters': True}
 ESC_NODES = (('esc_estimators', 'estimator', 'estimator.yaml'),
@@ -86,59 +83,6 @@ def node_env(domain: int) -> dict[str, str]:
                 PYTHONUNBUFFERED='1')
 
 
-def bag_series(bag: Path, topic: str, fields: tuple[str, ...]) -> dict[str, np.ndarray]:
-    """Fields of every message on ``topic`` (plus 'step' and 'stamp' in ns) as arrays, in
-    log order."""
-    out: dict[str, list] = {f: [] for f in (*fields, 'step', 'stamp')}
-    for _, _, msg in read_messages(bag, [topics.absolute(topic)]):
-        for f in fields:
-            out[f].append(np.array(getattr(msg, f)))
-        out['step'].append(msg.step)
-        out['stamp'].append(msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec)
-    return {k: np.array(v) for k, v in out.items()}
-
-
-def bag_summary(bag: Path) -> dict:
-    """Metrics of the run, from the recorded messages (not from memory), rounded for
-    printing."""
-    t = bag_series(bag, topics.PLANT_TRUTH, ('vx', 'vy', 'beta', 'yaw_rate'))
-    if not len(t['vx']):
-        return {'truth_messages': 0}
-    cmd = bag_series(bag, topics.YAW_MOMENT, ('mz', 'yaw_rate_desired'))
-    steps = cmd['step'].astype(int)          # empty when no ESC ran
-    summary = metrics.run_summary(t['stamp'] * 1e-9, t['beta'], t['vx'], t['vy'],
-                                  t['yaw_rate'][steps], cmd['mz'], cmd['yaw_rate_desired'])
-    return {'truth_messages': len(t['vx']),
-            **{k: round(v, 4) if isinstance(v, float) else v for k, v in summary.items()}}
-
-
-def delivery_counts(bag: Path, plant_summary: dict) -> tuple[dict[str, int], dict[str, int]]:
-    """(sent, recorded) per topic, over the publishers that said what they sent: the
-    plant's summary and each ESC node's final diagnostics ('shutdown', with
-    published[<topic>] values). /diagnostics is shared by every node, so its recorded
-    count is that of the reporting nodes' statuses only: a publisher that could not report
-    (interrupted before its summary, killed, another stack in the domain) is left out on
-    both sides instead of looking like messages the recorder received too many of."""
-    sent: Counter = Counter()
-    reporters: set[str] = set()
-    if plant_summary.get('published'):
-        reporters.add(PLANT_DIAGNOSTICS)
-        for topic, n in plant_summary['published'].items():
-            sent[topics.absolute(topic)] += n
-    per_node: Counter = Counter()
-    for _, _, msg in read_messages(bag, [topics.DIAGNOSTICS]):
-        per_node.update({status.name for status in msg.status})
-        for status in msg.status:
-            if status.message == 'shutdown':
-                reporters.add(status.name)
-                sent.update({topics.absolute(kv.key[len('published['):-1]): int(kv.value)
-                             for kv in status.values if kv.key.startswith('published[')})
-    recorded = {t: n for t, n in topic_counts(bag).items() if t in sent}
-    if topics.DIAGNOSTICS in sent:
-        recorded[topics.DIAGNOSTICS] = sum(per_node[name] for name in reporters)
-    return dict(sent), recorded
-
-
 def git_commit(root: Path) -> str:
     try:
         return subprocess.run(['git', '-C', str(root), 'rev-parse', 'HEAD'], capture_output=True,
@@ -156,9 +100,9 @@ def start_stack(sup: ProcessSupervisor, domain: int, variant: str, bag: Path,
     env = node_env(domain)
     node_params: dict[str, dict] = {'recorder': {'output': str(bag), **STRICT,
                                                  **extra.get('recorder', {})}}
-    sup.start('recorder', [executable('esc_plant_sim', 'recorder'),
+    sup.start('recorder', [executable('esc_ros', 'recorder'),
                            *ros_args(node_params['recorder'],
-                                     params_file('esc_plant_sim', 'plant_sim.yaml'))], env,
+                                     params_file('esc_ros', 'recorder.yaml'))], env,
               niceness=BACKGROUND_NICENESS['recorder'])
     if variant == 'none':
         return node_params

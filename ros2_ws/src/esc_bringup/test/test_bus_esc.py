@@ -6,13 +6,14 @@ import numpy as np
 import pytest
 import yaml
 
-from esc_bringup.bus_testing import bag_series, isolated_domain, realtime_stack, start_node
-from esc_bringup.closed_loop import run_closed_loop
+from esc_bringup.bus_testing import isolated_domain, realtime_stack, start_node
 from esc_bringup.process_supervisor import ProcessSupervisor
 from esc_bringup.run_stack import run_once
 from esc_common import topics
-from esc_common.bag_io import read_messages
 from esc_common.metrics import spun_out
+from esc_pipeline.closed_loop import run_closed_loop
+from esc_ros.bag_analysis import bag_series
+from esc_ros.bag_io import read_messages
 
 pytestmark = pytest.mark.bus
 HIGH = 'paper_high_mu_turn_brake'

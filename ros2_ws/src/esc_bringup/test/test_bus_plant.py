@@ -10,11 +10,12 @@ import numpy as np
 import pytest
 import yaml
 
-from esc_bringup.bus_testing import InProcessNode, bag_series, isolated_domain, start_node, wait_until
+from esc_bringup.bus_testing import InProcessNode, isolated_domain, start_node, wait_until
 from esc_bringup.process_supervisor import ProcessSupervisor
 from esc_common import topics
-from esc_common.bag_io import topic_counts
 from esc_plant_sim.offline import make_plant, run
+from esc_ros.bag_analysis import bag_series
+from esc_ros.bag_io import topic_counts
 
 pytestmark = pytest.mark.bus
 SCENARIO = 'paper_high_mu_turn_brake'
@@ -55,8 +56,8 @@ def test_run_stack_records_everything_and_matches_offline(tmp_path):
 
 
 def test_lockstep_closed_loop_has_no_gaps_and_equals_offline(tmp_path):
-    from esc_common.ros_node import stack_qos
     from esc_interfaces.msg import BrakeCommand, SensorData
+    from esc_ros.ros_node import stack_qos
     bag = tmp_path / 'lockstep'
     sent = []
     with isolated_domain() as domain, ProcessSupervisor(tmp_path / 'logs') as sup, \
@@ -71,7 +72,7 @@ def test_lockstep_closed_loop_has_no_gaps_and_equals_offline(tmp_path):
             pub.publish(cmd)
             sent.append(msg.step)
         ctl.node.create_subscription(SensorData, topics.SENSORS, on_sensor, stack_qos())
-        start_node(sup, 'esc_plant_sim', 'recorder', domain, {'output': str(bag)})
+        start_node(sup, 'esc_ros', 'recorder', domain, {'output': str(bag)})
         start_node(sup, 'esc_plant_sim', 'plant_sim', domain,
                    {'scenario': SCENARIO, 'mode': 'lockstep',
                     'summary_path': str(tmp_path / 'plant.json')}, 'plant_sim.yaml')
@@ -100,8 +101,8 @@ def test_lockstep_closed_loop_has_no_gaps_and_equals_offline(tmp_path):
 
 
 def test_plant_applies_driver_pressure_when_commands_stop(tmp_path):
-    from esc_common.ros_node import stack_qos
     from esc_interfaces.msg import BrakeCommand, SensorData
+    from esc_ros.ros_node import stack_qos
     with isolated_domain() as domain, ProcessSupervisor(tmp_path / 'logs') as sup, \
             InProcessNode('dying_controller', domain) as ctl:
         pub = ctl.node.create_publisher(BrakeCommand, topics.BRAKE_COMMAND, stack_qos())
@@ -126,7 +127,7 @@ def test_plant_applies_driver_pressure_when_commands_stop(tmp_path):
 def test_recorder_closes_the_bag_on_sigterm(tmp_path):
     bag = tmp_path / 'cut'
     with isolated_domain() as domain, ProcessSupervisor(tmp_path / 'logs') as sup:
-        start_node(sup, 'esc_plant_sim', 'recorder', domain, {'output': str(bag)})
+        start_node(sup, 'esc_ros', 'recorder', domain, {'output': str(bag)})
         start_node(sup, 'esc_plant_sim', 'plant_sim', domain,
                    {'scenario': 'steady_state_circle', 'mode': 'realtime', 'time_scale': 1.0},
                    'plant_sim.yaml')

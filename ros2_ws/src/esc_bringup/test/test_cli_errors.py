@@ -24,10 +24,11 @@ import yaml
 
 from esc_bringup.bus_testing import isolated_domain, node_env, wait_for_graph
 from esc_bringup.process_supervisor import ProcessSupervisor
-from esc_bringup.replay import main as replay
-from esc_bringup.run_stack import delivery_counts, params_file
+from esc_bringup.run_stack import params_file
 from esc_common import topics
-from esc_common.bag_io import BagWriter, typestore
+from esc_ros.bag_analysis import delivery_counts
+from esc_ros.bag_io import BagWriter, typestore
+from esc_ros.replay import main as replay
 
 ROOT = Path(__file__).resolve().parents[4]
 ROS2 = str(ROOT / 'scripts' / 'ros2')
@@ -50,12 +51,12 @@ BAD_COMMANDS = [
     ('esc_estimators', 'estimator', ['--bogus'], "unknown argument(s) ['--bogus']"),
     ('esc_coordinator', 'coordinator', ['-p', 'use_sim_time:=1'], 'use_sim_time: 1 is an integer'),
     ('esc_coordinator', 'coordinator', ['-p', 'vehicle:=no_such_car'], "vehicle 'no_such_car' not found"),
-    ('esc_plant_sim', 'recorder', ['-p', 'drain_s:=-1.0'], 'drain_s: -1.0 is outside [0.0, 10.0]'),
+    ('esc_ros', 'recorder', ['-p', 'drain_s:=-1.0'], 'drain_s: -1.0 is outside [0.0, 10.0]'),
 ]
-HELP = [('esc_plant_sim', 'plant_sim', 'time_scale'), ('esc_plant_sim', 'recorder', 'drain_s'),
+HELP = [('esc_plant_sim', 'plant_sim', 'time_scale'), ('esc_ros', 'recorder', 'drain_s'),
         ('esc_estimators', 'estimator', 'lateral_gain'), ('esc_estimators', 'tire_identifier', 'mu_bounds'),
         ('esc_supervisor', 'supervisor', 'horizon'), ('esc_coordinator', 'coordinator', 'slip_limit'),
-        ('esc_bringup', 'run_stack', '--scenario'), ('esc_bringup', 'replay', '--rate'),
+        ('esc_bringup', 'run_stack', '--scenario'), ('esc_ros', 'replay', '--rate'),
         ('esc_evaluation', 'fmvss126', '--variant'), ('esc_evaluation', 'reproduce_paper', '--offline'),
         ('esc_plant_sim', 'offline_run', 'scenario')]
 
@@ -147,7 +148,7 @@ OPTION_ERRORS = [
     ('esc_plant_sim.offline_cli', [HIGH, '--rate', '-5'], 'rate_hz -5.0 must be'),
     ('esc_bringup.run_stack', ['--set', 'a={'], "[run_stack] error: --set 'a={'"),
     ('esc_bringup.run_stack', ['--variant', 'fancy'], "argument --variant: invalid choice: 'fancy'"),
-    ('esc_bringup.closed_loop', ['nope'], "closed_loop: scenario 'nope' not found"),
+    ('esc_pipeline.closed_loop', ['nope'], "closed_loop: scenario 'nope' not found"),
     ('esc_evaluation.fmvss', ['--variant', 'fancy', '--offline'], "invalid choice: 'fancy'"),
 ]
 
@@ -278,7 +279,7 @@ def test_replay_refuses_a_flipped_stamp_in_a_bag_without_crcs(tmp_path, capsys):
 def test_replay_stops_within_half_a_second_of_a_signal(stop, code):
     """--rate 0.001 puts the next message 20 s away: the wait must be sliced."""
     with isolated_domain() as domain:
-        p = subprocess.Popen([sys.executable, '-m', 'esc_bringup.replay', str(REFERENCE), '--topics',
+        p = subprocess.Popen([sys.executable, '-m', 'esc_ros.replay', str(REFERENCE), '--topics',
                               topics.CLOCK, '--rate', '0.001', '--wait-subscribers', '0'],
                              env=node_env(domain), stderr=subprocess.PIPE, text=True)
         try:

@@ -7,9 +7,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from esc_bringup.pipeline import EscPipeline
 from esc_common.metrics import SPIN_OUT_BETA
 from esc_common.signals import StateStatus
+from esc_pipeline.pipeline import EscPipeline
 from esc_plant_sim.offline import make_plant, run
 from esc_plant_sim.sensors import SensorNoise
 

@@ -14,7 +14,7 @@ NODES = [('esc_estimators', 'estimator', '/car1/esc/vehicle_state'),
          ('esc_estimators', 'tire_identifier', '/car1/esc/tire_parameters'),
          ('esc_supervisor', 'supervisor', '/car1/esc/yaw_moment_command'),
          ('esc_coordinator', 'coordinator', '/car1/esc/brake_command'),
-         ('esc_plant_sim', 'recorder', None)]
+         ('esc_ros', 'recorder', None)]
 
 
 @pytest.mark.parametrize('stop', [signal.SIGINT, signal.SIGTERM])

@@ -158,3 +158,49 @@ def prior_tires(c_front: float, c_rear: float, mu: float) -> TireEstimate:
     identifier yet uses exactly what the offline pipeline uses."""
     return TireEstimate(step=-1, c_front=c_front, c_rear=c_rear, mu=mu, confidence=0.0,
                         excited=False)
+
+
+@dataclass(frozen=True)
+class TruthSample:
+    """Ground truth at the instant of the sensor sample (SI, ISO 8855)."""
+
+    step: int
+    time: float
+    vx: float
+    vy: float
+    beta: float
+    yaw_rate: float
+    yaw_acceleration: float
+    ax: float
+    ay: float
+    roll: float
+    roll_rate: float
+    steering_wheel_angle: float
+    steer_angle: float
+    wheel_speed: np.ndarray
+    fx: np.ndarray
+    fy: np.ndarray
+    fz: np.ndarray
+    slip_ratio: np.ndarray
+    slip_angle: np.ndarray
+    mu: np.ndarray
+    brake_pressure: np.ndarray
+    mz_tires: float
+    engine_torque: float
+    master_cylinder_pressure: float
+    x: float
+    y: float
+    yaw: float
+    lateral_displacement: float
+    distance: float
+
+
+@dataclass(frozen=True)
+class MasterRelative:
+    """Brake targets made with an estimate of the driver's demand (the ESC's master-cylinder
+    sensor is faulty): the hydraulics apply ``pressure + (true master-cylinder pressure -
+    assumed_master)``, so the driver's braking reaches the wheels whatever the ESC assumed
+    (the pump builds on top of the master cylinder)."""
+
+    pressure: np.ndarray
+    assumed_master: float

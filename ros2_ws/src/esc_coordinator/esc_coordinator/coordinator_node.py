@@ -11,12 +11,12 @@ import time
 import numpy as np
 
 from esc_common import topics
-from esc_common.conversions import brakes_to_msg, command_from_msg, state_from_msg, tires_from_msg
-from esc_common.esc_node import ERROR, OK, WARN, EscNode
-from esc_common.ros_node import StopFlag, declare_config, run_node
 from esc_common.signals import BrakeTargets
 from esc_coordinator.coordinator import Coordinator, CoordinatorConfig
 from esc_interfaces.msg import BrakeCommand, SensorData, TireParameters, VehicleState, YawMomentCommand
+from esc_ros.conversions import brakes_to_msg, command_from_msg, state_from_msg, tires_from_msg
+from esc_ros.esc_node import ERROR, OK, WARN, EscNode
+from esc_ros.ros_node import StopFlag, declare_config, run_node
 
 
 class CoordinatorNode(EscNode):

@@ -162,7 +162,7 @@ def test_invalid_input_gives_the_drivers_pressure():
 def test_slip_limiter_stops_driver_braking_from_locking_on_low_mu():
     """80 bar of driver braking on mu 0.3: without the ESC every wheel locks; with the
     ESC switched off (the slip limiter stays on, as ABS does) the wheels cycle."""
-    from esc_bringup.pipeline import EscPipeline
+    from esc_pipeline.pipeline import EscPipeline
     brake = {'time': [0.0, 1.0, 1.2, 4.0], 'pressure_bar': [0.0, 0.0, 80.0, 80.0]}
     overrides = {'road': {'mu': 0.3}, 'driver.brake': brake, 'duration': 4.0}
     plain = run(make_plant('split_mu_straight_brake', overrides=overrides)).truth

@@ -17,12 +17,12 @@ import time
 from std_srvs.srv import Trigger
 
 from esc_common import topics
-from esc_common.conversions import sensors_from_msg, state_to_msg, tires_from_msg
-from esc_common.esc_node import ERROR, OK, WARN, EscNode
-from esc_common.ros_node import StopFlag, declare_config, run_node
 from esc_common.signals import StateStatus
 from esc_estimators.state_estimator import EstimatorConfig, VehicleStateEstimator
 from esc_interfaces.msg import SensorData, TireParameters, VehicleState
+from esc_ros.conversions import sensors_from_msg, state_to_msg, tires_from_msg
+from esc_ros.esc_node import ERROR, OK, WARN, EscNode
+from esc_ros.ros_node import StopFlag, declare_config, run_node
 
 FAULT_MEMORY_SERVICE = 'esc/fault_memory'
 

@@ -3,11 +3,11 @@ supervisor and coordinator of step k+1."""
 import time
 
 from esc_common import topics
-from esc_common.conversions import state_from_msg, tires_to_msg
-from esc_common.esc_node import OK, WARN, EscNode
-from esc_common.ros_node import StopFlag, declare_config, run_node
 from esc_estimators.tire_identifier import IdentifierConfig, TireIdentifier
 from esc_interfaces.msg import TireParameters, VehicleState
+from esc_ros.conversions import state_from_msg, tires_to_msg
+from esc_ros.esc_node import OK, WARN, EscNode
+from esc_ros.ros_node import StopFlag, declare_config, run_node
 
 
 class TireIdentifierNode(EscNode):

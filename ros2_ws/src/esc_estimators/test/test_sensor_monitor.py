@@ -6,11 +6,11 @@ import math
 import numpy as np
 import pytest
 
-from esc_bringup.pipeline import EscPipeline
 from esc_common.config import load_config
 from esc_common.signals import BIT, StateStatus
 from esc_common.vehicle import load_vehicle
 from esc_estimators.state_estimator import EstimatorConfig, VehicleStateEstimator
+from esc_pipeline.pipeline import EscPipeline
 from esc_plant_sim.offline import make_plant
 
 HIGH = 'paper_high_mu_turn_brake'

@@ -42,12 +42,12 @@ import time
 
 import numpy as np
 
-from esc_bringup.run_stack import bag_series
 from esc_common import metrics, topics
 from esc_common.config import load_config
 from esc_common.signals import BIT
 from esc_coordinator.coordinator import CoordinatorConfig
 from esc_evaluation.runs import execute
+from esc_ros.bag_analysis import bag_series
 
 SCENARIO = 'paper_high_mu_turn_brake'
 PHASES = {'before': 1.0, 'onset': 1.6, 'during': 4.2}

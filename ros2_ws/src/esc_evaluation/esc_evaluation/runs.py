@@ -7,13 +7,14 @@ from pathlib import Path
 
 import numpy as np
 
-from esc_bringup.closed_loop import run_closed_loop
-from esc_bringup.run_stack import bag_series, run_once
+from esc_bringup.run_stack import run_once
 from esc_common import metrics, topics
-from esc_common.conversions import brakes_to_msg, command_to_msgs, state_to_msg, tires_to_msg
 from esc_common.validation import ConfigError
 from esc_common.vehicle import VehicleParams, load_vehicle
-from esc_plant_sim.offline_bag import write_recording
+from esc_pipeline.closed_loop import run_closed_loop
+from esc_ros.bag_analysis import bag_series
+from esc_ros.conversions import brakes_to_msg, command_to_msgs, state_to_msg, tires_to_msg
+from esc_ros.offline_bag import write_recording
 
 ESC_TOPICS = (topics.VEHICLE_STATE, topics.TIRE_PARAMETERS, topics.YAW_MOMENT,
               topics.SUPERVISOR_DEBUG, topics.BRAKE_COMMAND)

@@ -25,7 +25,3 @@ plant_sim:
     # fault injection, added to the scenario's faults: (esc_plant_sim/faults.py), e.g.
     # '[{channel: yaw_rate, kind: spike, magnitude: 1.0e+6, start_s: 1.0, end_s: 1.2}]'
     faults: ''
-recorder:
-  ros__parameters:
-    output: ''
-    drain_s: 0.5

@@ -14,10 +14,10 @@ from pathlib import Path
 
 import numpy as np
 
-from esc_common.signals import SensorSample
+from esc_common.signals import MasterRelative, SensorSample, TruthSample
 from esc_common.vehicle import load_vehicle
 from esc_plant_sim.faults import Fault
-from esc_plant_sim.plant import MasterRelative, Plant, TruthSample
+from esc_plant_sim.plant import Plant
 from esc_plant_sim.plant_model import build_plant_model
 from esc_plant_sim.scenario import Scenario, load_scenario
 from esc_plant_sim.sensors import SensorNoise

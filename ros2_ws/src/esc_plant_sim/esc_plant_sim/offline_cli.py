@@ -64,7 +64,7 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     rec = run(plant)
     if args.bag:
-        from esc_plant_sim.offline_bag import write_recording
+        from esc_ros.offline_bag import write_recording
         write_recording(rec, args.bag)
     if args.plot:
         from esc_plant_sim.plots import plot_run

@@ -15,12 +15,11 @@ ESC receives, in order: ``[sensor]``, unless faults (the scenario's and those pa
 plant) corrupt them; the truth is never faulted.
 """
 from collections.abc import Sequence
-from dataclasses import dataclass
 import math
 
 import numpy as np
 
-from esc_common.signals import SensorSample
+from esc_common.signals import MasterRelative, SensorSample, TruthSample
 from esc_common.vehicle import GRAVITY
 from esc_plant_sim import vehicle_dynamics as vd
 from esc_plant_sim.driver import DriverCommand, Pose
@@ -30,52 +29,6 @@ from esc_plant_sim.scenario import Scenario
 from esc_plant_sim.sensors import SensorModel, SensorNoise
 
 CONTROL_PERIOD = 0.02   # s, 50 Hz
-
-
-@dataclass(frozen=True)
-class TruthSample:
-    """Ground truth at the instant of the sensor sample (SI, ISO 8855)."""
-
-    step: int
-    time: float
-    vx: float
-    vy: float
-    beta: float
-    yaw_rate: float
-    yaw_acceleration: float
-    ax: float
-    ay: float
-    roll: float
-    roll_rate: float
-    steering_wheel_angle: float
-    steer_angle: float
-    wheel_speed: np.ndarray
-    fx: np.ndarray
-    fy: np.ndarray
-    fz: np.ndarray
-    slip_ratio: np.ndarray
-    slip_angle: np.ndarray
-    mu: np.ndarray
-    brake_pressure: np.ndarray
-    mz_tires: float
-    engine_torque: float
-    master_cylinder_pressure: float
-    x: float
-    y: float
-    yaw: float
-    lateral_displacement: float
-    distance: float
-
-
-@dataclass(frozen=True)
-class MasterRelative:
-    """Brake targets made with an estimate of the driver's demand (the ESC's master-cylinder
-    sensor is faulty): the hydraulics apply ``pressure + (true master-cylinder pressure -
-    assumed_master)``, so the driver's braking reaches the wheels whatever the ESC assumed
-    (the pump builds on top of the master cylinder)."""
-
-    pressure: np.ndarray
-    assumed_master: float
 
 
 class Plant:

@@ -41,13 +41,13 @@ from rosgraph_msgs.msg import Clock
 import yaml
 
 from esc_common import topics
-from esc_common.ros_node import StopFlag, declare, run_node, stack_qos
+from esc_common.signals import MasterRelative
 from esc_interfaces.msg import BrakeCommand, PlantTruth, SensorData
 from esc_plant_sim.faults import check_within, describe, faults_from_text
 from esc_plant_sim.offline import make_plant
-from esc_plant_sim.plant import MasterRelative
-from esc_plant_sim.plant_messages import sensor_message, stamp, truth_message
 from esc_plant_sim.sensors import CHANNELS, SensorNoise
+from esc_ros.conversions import sensor_message, step_stamp, truth_message
+from esc_ros.ros_node import StopFlag, declare, run_node, stack_qos
 
 DIAGNOSTIC_EVERY = 50   # steps (1 s of sim time)
 HEARTBEAT_S = 1.0       # wall s between diagnostics while waiting for peers
@@ -202,7 +202,7 @@ class PlantSimNode(Node):
         # ones (realtime may use them), not one ahead from a faulty counter
         self._commands = {s: c for s, c in self._commands.items() if step - self.max_age - 1 <= s < step}
         clock = Clock()
-        clock.clock = stamp(step, self.period_ns)
+        clock.clock = step_stamp(step, self.period_ns)
         # the sensor samples first: they start the control chain; clock and truth follow
         for delivered in self.plant.deliveries(sensor):
             self.sensor_pub.publish(sensor_message(delivered, self.period_ns))
@@ -269,7 +269,7 @@ class PlantSimNode(Node):
         what = ', '.join(f'{t} {self.matched[t]}/{n} '
                          + ('publishers' if t == topics.BRAKE_COMMAND else 'subscribers')
                          for t, n in missing.items())
-        self._publish_diagnostics(stamp(0, self.period_ns), DiagnosticStatus.WARN,
+        self._publish_diagnostics(step_stamp(0, self.period_ns), DiagnosticStatus.WARN,
                                   f'waiting for peers: {what}',
                                   {f'matched[{t}]': f'{self.matched[t]}/{n}' for t, n in missing.items()})
 

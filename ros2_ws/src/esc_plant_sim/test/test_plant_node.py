@@ -133,8 +133,8 @@ def test_plant_node_publishes_deliveries_applies_safe_state_and_says_what_it_wai
     from diagnostic_msgs.msg import DiagnosticArray
     from rosgraph_msgs.msg import Clock
 
-    from esc_common.ros_node import stack_qos
     from esc_interfaces.msg import BrakeCommand, PlantTruth, SensorData
+    from esc_ros.ros_node import stack_qos
     sensor_steps, truth, waiting = [], {}, []
     with nodes(tmp_path) as start, peer(start.domain) as node:
         qos = stack_qos()

@@ -13,11 +13,11 @@ from rcl_interfaces.msg import SetParametersResult
 from std_srvs.srv import SetBool
 
 from esc_common import topics
-from esc_common.conversions import command_to_msgs, state_from_msg, tires_from_msg
-from esc_common.esc_node import ERROR, OK, WARN, EscNode
-from esc_common.ros_node import StopFlag, declare_config, run_node
 from esc_common.signals import Saturation
 from esc_interfaces.msg import SupervisorDebug, TireParameters, VehicleState, YawMomentCommand
+from esc_ros.conversions import command_to_msgs, state_from_msg, tires_from_msg
+from esc_ros.esc_node import ERROR, OK, WARN, EscNode
+from esc_ros.ros_node import StopFlag, declare_config, run_node
 from esc_supervisor.supervisor import VARIANTS, Supervisor, SupervisorConfig
 
 ENABLE_SERVICE = 'esc/set_enabled'

@@ -1,6 +1,6 @@
 """Offline closed loop: the plant core and the ESC pipeline, no ROS graph.
 
-    python -m esc_bringup.closed_loop paper_high_mu_turn_brake --variant proposed
+    python -m esc_pipeline.closed_loop paper_high_mu_turn_brake --variant proposed
 """
 import argparse
 from dataclasses import dataclass, field
@@ -10,8 +10,8 @@ from typing import Any
 
 import numpy as np
 
-from esc_bringup.pipeline import EscPipeline, PipelineOutput, plant_target
 from esc_common import metrics
+from esc_pipeline.pipeline import EscPipeline, PipelineOutput, plant_target
 from esc_plant_sim.offline import Recording, make_plant, run
 from esc_supervisor.supervisor import VARIANTS
 

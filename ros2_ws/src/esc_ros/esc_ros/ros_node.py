@@ -28,7 +28,9 @@ from rclpy.signals import SignalHandlerOptions
 import yaml
 
 from esc_common.config import constraint_text, from_mapping, node_parameters
-from esc_common.node_cli import (
+from esc_common.topics import DIAGNOSTICS, STACK_DEPTH
+from esc_common.validation import ConfigError
+from esc_ros.node_cli import (
     ParameterDoc,
     RosArgs,
     closest_hint,
@@ -40,8 +42,6 @@ from esc_common.node_cli import (
     undeclared,
     yaml_culprit,
 )
-from esc_common.topics import DIAGNOSTICS, STACK_DEPTH
-from esc_common.validation import ConfigError
 
 T = TypeVar('T')
 #: what building a node raises for a bad parameter or file: one line and exit 2

@@ -1,17 +1,19 @@
 """Writes an offline Recording as a bag with the same bytes the plant node publishes."""
 from collections.abc import Callable
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from builtin_interfaces.msg import Time
 from rclpy.serialization import serialize_message
 from rosgraph_msgs.msg import Clock
 
 from esc_common import topics
-from esc_common.bag_io import BagWriter
-from esc_common.signals import SensorSample
-from esc_plant_sim.offline import Recording
-from esc_plant_sim.plant import TruthSample
-from esc_plant_sim.plant_messages import sensor_message, stamp, truth_message
+from esc_common.signals import SensorSample, TruthSample
+from esc_ros.bag_io import BagWriter
+from esc_ros.conversions import sensor_message, step_stamp, truth_message
+
+if TYPE_CHECKING:        # the plant's offline run is the caller's (no package dependency)
+    from esc_plant_sim.offline import Recording
 
 PLANT_TOPICS = (topics.CLOCK, topics.SENSORS, topics.PLANT_TRUTH)
 
@@ -19,7 +21,7 @@ PLANT_TOPICS = (topics.CLOCK, topics.SENSORS, topics.PLANT_TRUTH)
 StepMessages = Callable[[int, Time], list[tuple[str, object]]]
 
 
-def write_recording(rec: Recording, path: str | Path, period: float = 0.02,
+def write_recording(rec: 'Recording', path: str | Path, period: float = 0.02,
                     extra_topics: tuple[str, ...] = (), extra: StepMessages | None = None,
                     custom_data: dict[str, str] | None = None) -> Path:
     """The plant's topics of every step, plus what ``extra`` returns for the step (on
@@ -30,7 +32,7 @@ def write_recording(rec: Recording, path: str | Path, period: float = 0.02,
                     custom_data=custom_data or {'recorder': 'esc_plant_sim/offline_run',
                                                 'scenario': rec.scenario.name})
     for k in range(len(rec.time)):
-        when = stamp(k, period_ns)
+        when = step_stamp(k, period_ns)
         sensor = SensorSample(**{name: rec.sensors[name][k] for name in rec.sensors})
         truth = TruthSample(**{name: rec.truth[name][k] for name in rec.truth})
         bag.write(names[topics.CLOCK], serialize_message(Clock(clock=when)))

@@ -9,7 +9,7 @@ schemas and channels; custom_data (and a hash a channel lacks) from the old
 metadata.yaml. A bag whose .mcap has a summary agreeing with its metadata.yaml is left
 alone (intact), so running it twice changes nothing.
 
-    ros2 run esc_plant_sim bag_recover <bag>
+    ros2 run esc_ros bag_recover <bag>
 """
 import argparse
 from collections import Counter
@@ -29,7 +29,7 @@ from mcap.records import Channel, McapRecord, Message, Schema, Statistics
 from mcap.stream_reader import CRCValidationError, StreamReader
 import yaml
 
-from esc_common.bag_io import BagWriter, TopicDefinition
+from esc_ros.bag_io import BagWriter, TopicDefinition
 
 MAGIC = b'\x89MCAP0\r\n'
 RECORD_HEADER = struct.Struct('<BQ')      # opcode, length
@@ -180,7 +180,7 @@ def recover(bag: Path) -> str:
         raise RecoveryError(f'{bag}: no recoverable messages in {mcap.name} ({size} bytes)')
     work = bag / '.bag_recover' / mcap.stem
     shutil.rmtree(work.parent, ignore_errors=True)
-    custom = dict(old.custom_data if old else {}, recovered_by='esc_plant_sim/bag_recover')
+    custom = dict(old.custom_data if old else {}, recovered_by='esc_ros/bag_recover')
     writer = BagWriter(work, list(channels.values()), custom)
     start_ns, end_ns = 2**63 - 1, 0
     for record in records(mcap, length):

@@ -1,6 +1,6 @@
 """replay: publish a recorded bag's topics again with their original timing.
 
-    ros2 run esc_bringup replay bags/<run> --topics /esc/sensors --rate 2 --clock
+    ros2 run esc_ros replay bags/<run> --topics /esc/sensors --rate 2 --clock
 
 Messages go out as the recorded CDR bytes (no decode), on the stack's reliable QoS, at
 the recorded log times divided by ``--rate``; ``--clock`` also publishes /clock from the
@@ -39,8 +39,8 @@ import yaml
 from zstandard import ZstdError
 
 from esc_common import topics
-from esc_common.bag_io import definition_mismatches, stamp_of
-from esc_common.ros_node import StopFlag, init_rclpy, make_executor, message_class, stack_qos
+from esc_ros.bag_io import definition_mismatches, stamp_of
+from esc_ros.ros_node import StopFlag, init_rclpy, make_executor, message_class, stack_qos
 
 #: longest single wait (s): a signal is handled between two slices
 SLICE_S = 0.05
@@ -50,7 +50,7 @@ SPAN_MARGIN_S = 1.0
 MAX_SPAN_S = 24 * 3600.0
 #: streams that give a bag's time span, in order of preference
 REFERENCE_TYPES = ('rosgraph_msgs/msg/Clock', 'esc_interfaces/msg/SensorData')
-RECOVER = 'ros2 run esc_plant_sim bag_recover'
+RECOVER = 'ros2 run esc_ros bag_recover'
 #: what reading a damaged bag raises (rosbags, mcap, its decompressor, yaml, Fast CDR)
 DAMAGE = (ReaderError, McapError, ZstdError, yaml.YAMLError, ValueError, KeyError, IndexError,
           TypeError, struct.error, OSError, RuntimeError)

@@ -12,7 +12,7 @@ received more than FLUSH_AGE_S + FLUSH_CHECK_S (0.35 s; stated bound 0.5 s, with
 callback latency) of wall time before is in the file: the bag writer hands a chunk to
 the OS once its oldest message is FLUSH_AGE_S old, checked on every message and by a
 steady-clock timer, so a quiet topic is flushed too. (No fsync: an OS crash or power
-loss may lose more.) ``ros2 run esc_plant_sim bag_recover <bag>`` makes such a bag valid.
+loss may lose more.) ``ros2 run esc_ros bag_recover <bag>`` makes such a bag valid.
 """
 from datetime import UTC, datetime
 import json
@@ -23,8 +23,8 @@ from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 
 from esc_common import topics
-from esc_common.bag_io import FLUSH_AGE_S, BagWriter
-from esc_common.ros_node import StopFlag, declare, message_class, recorder_qos, run_node
+from esc_ros.bag_io import FLUSH_AGE_S, BagWriter
+from esc_ros.ros_node import StopFlag, declare, message_class, recorder_qos, run_node
 
 #: period (s, wall time) of the timer that flushes a chunk whose oldest message is FLUSH_AGE_S old
 FLUSH_CHECK_S = 0.1
@@ -49,7 +49,7 @@ class RecorderNode(Node):
         selected = {t: topics.STACK_TOPICS[t] for t in wanted}
         resolved = {t: self.resolve_topic_name(t) for t in selected}
         self.bag = BagWriter(output, {resolved[t]: selected[t] for t in selected},
-                             custom_data={'recorder': 'esc_plant_sim/recorder',
+                             custom_data={'recorder': 'esc_ros/recorder',
                                           'namespace': self.get_namespace()})
         self._last_message = time.monotonic()
         self.create_timer(FLUSH_CHECK_S, self.bag.flush_if_due, clock=Clock(clock_type=ClockType.STEADY_TIME))

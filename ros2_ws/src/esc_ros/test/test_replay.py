@@ -13,10 +13,11 @@ import pytest
 from rosbags.rosbag2 import StoragePlugin, Writer
 from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 
-from esc_bringup.bus_testing import bag_series, isolated_domain, node_env, start_node, wait_for_graph
+from esc_bringup.bus_testing import isolated_domain, node_env, start_node, wait_for_graph
 from esc_bringup.process_supervisor import ProcessSupervisor
-from esc_bringup.replay import main as replay
 from esc_common import topics
+from esc_ros.bag_analysis import bag_series
+from esc_ros.replay import main as replay
 
 pytestmark = pytest.mark.bus
 REFERENCE = Path(__file__).resolve().parents[4] / 'bags' / 'reference' / 'high_mu_proposed'
@@ -33,8 +34,8 @@ def test_replayed_sensors_reproduce_the_recorded_estimates_and_commands(tmp_path
     assert (REFERENCE / 'metadata.yaml').is_file(), 'run scripts/make_reference_bag'
     bag = tmp_path / 'replayed'
     with isolated_domain() as domain, ProcessSupervisor(tmp_path / 'logs') as sup:
-        start_node(sup, 'esc_plant_sim', 'recorder', domain,
-                   {'output': str(bag), 'topics': list(CHECKS)}, 'plant_sim.yaml')
+        start_node(sup, 'esc_ros', 'recorder', domain,
+                   {'output': str(bag), 'topics': list(CHECKS)}, 'recorder.yaml')
         start_node(sup, 'esc_estimators', 'estimator', domain, {}, 'estimator.yaml')
         start_node(sup, 'esc_estimators', 'tire_identifier', domain, {}, 'tire_identifier.yaml')
         start_node(sup, 'esc_supervisor', 'supervisor', domain, {'variant': 'proposed'},
@@ -44,7 +45,7 @@ def test_replayed_sensors_reproduce_the_recorded_estimates_and_commands(tmp_path
                                        '/esc/tire_parameters': (1, 3),
                                        '/esc/yaw_moment_command': (1, 1)})
         replay = subprocess.run(
-            [sys.executable, '-m', 'esc_bringup.replay', str(REFERENCE), '--topics',
+            [sys.executable, '-m', 'esc_ros.replay', str(REFERENCE), '--topics',
              topics.absolute(topics.SENSORS), '--rate', '4'],
             env=node_env(domain), capture_output=True, text=True, timeout=120)
         assert replay.returncode == 0, replay.stderr[-2000:]

@@ -15,11 +15,11 @@ from rclpy.node import Node
 
 from esc_common import topics
 from esc_common.config import node_parameters
-from esc_common.ros_node import Diagnostics, StopFlag, Stopwatch, TimingLog, declare, stack_qos
 from esc_common.signals import prior_tires
 from esc_common.step_gate import Verdict
 from esc_common.step_inputs import StepInputs
 from esc_common.vehicle import load_vehicle
+from esc_ros.ros_node import Diagnostics, StopFlag, Stopwatch, TimingLog, declare, stack_qos
 
 OK, WARN, ERROR = 0, 1, 2
 DIAGNOSTIC_EVERY = 50     # steps

@@ -11,7 +11,7 @@ counts) when it opens, every schema and channel before the first chunk, and fini
 chunk (written to the OS, so it survives a SIGKILL of the process) as soon as its oldest
 message is ``FLUSH_AGE_S`` old, checked on every write and by ``flush_if_due()``, which the
 recorder calls from a timer. A killed bag is turned into a valid one by
-``ros2 run esc_plant_sim bag_recover <bag>``.
+``ros2 run esc_ros bag_recover <bag>``.
 """
 from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass
@@ -41,7 +41,7 @@ from esc_common.topics import STACK_DEPTH, STACK_TOPICS
 FLUSH_AGE_S: Final = 0.25
 #: upper bound of a chunk's uncompressed size (bytes); live recording flushes long before
 CHUNK_SIZE: Final = 1024 * 1024
-LIBRARY: Final = f'esc_common.bag_io (mcap-python {version("mcap")})'
+LIBRARY: Final = f'esc_ros.bag_io (mcap-python {version("mcap")})'
 
 
 class _Dumper(getattr(yaml, 'CSafeDumper', yaml.SafeDumper)):

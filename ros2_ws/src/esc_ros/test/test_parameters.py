@@ -7,11 +7,11 @@ import pytest
 import yaml
 
 from esc_common.config import load_config
-from esc_common.node_cli import given_parameters, parse_ros_args, undeclared, value_problem
 from esc_common.validation import ConfigError
 from esc_coordinator.coordinator import CoordinatorConfig
 from esc_estimators.state_estimator import EstimatorConfig
 from esc_estimators.tire_identifier import IdentifierConfig
+from esc_ros.node_cli import given_parameters, parse_ros_args, undeclared, value_problem
 from esc_supervisor.supervisor import SupervisorConfig
 
 CONFIGS = [(EstimatorConfig, 'esc_estimators', 'estimator.yaml', 'estimator'),

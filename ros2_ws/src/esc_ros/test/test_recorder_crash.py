@@ -27,8 +27,9 @@ import yaml
 from esc_bringup.bus_testing import InProcessNode, isolated_domain, wait_until
 from esc_bringup.process_supervisor import ProcessSupervisor
 from esc_bringup.run_stack import executable, node_env, ros_args
-from esc_common import bag_io, topics
-from esc_common.bag_io import (
+from esc_common import topics
+from esc_ros import bag_io
+from esc_ros.bag_io import (
     FLUSH_AGE_S,
     BagWriter,
     TopicDefinition,
@@ -37,7 +38,7 @@ from esc_common.bag_io import (
     read_messages,
     topic_counts,
 )
-from esc_plant_sim.bag_recover import main
+from esc_ros.bag_recover import main
 
 TOPICS = {'/clock': 'rosgraph_msgs/msg/Clock', '/esc/sensors': 'esc_interfaces/msg/SensorData',
           '/esc/plant/truth': 'esc_interfaces/msg/PlantTruth'}
@@ -122,7 +123,7 @@ def test_a_killed_bag_keeps_every_message_older_than_the_flush_age(tmp_path, clo
         assert len(steps[topic]) >= len(safe)
     assert len(safe) == 187 and len(steps['/clock']) < 200           # the last 0.25 s were at risk
     info = yaml.safe_load((bag / 'metadata.yaml').read_text())['rosbag2_bagfile_information']
-    assert info['custom_data'] == {'recorder': 'unit', 'recovered_by': 'esc_plant_sim/bag_recover'}
+    assert info['custom_data'] == {'recorder': 'unit', 'recovered_by': 'esc_ros/bag_recover'}
     assert definition_mismatches(bag) == []
     code, out, _ = recover(bag, capsys)                               # idempotent
     assert code == 0 and 'intact' in out
@@ -226,7 +227,7 @@ def test_what_is_not_a_recoverable_bag_is_one_line_and_exit_2(tmp_path, capsys, 
 
 
 def test_the_command_line(tmp_path):
-    exe = executable('esc_plant_sim', 'bag_recover')
+    exe = executable('esc_ros', 'bag_recover')
     usage = subprocess.run([exe, '--help'], capture_output=True, text=True, timeout=30)
     assert usage.returncode == 0 and usage.stdout.startswith('usage: bag_recover')
     bad = subprocess.run([exe, str(tmp_path)], capture_output=True, text=True, timeout=30)
@@ -250,8 +251,8 @@ def publish(node, duration: float, sent: dict[int, float]) -> None:
     s; sent[step] = when (monotonic)."""
     from rosgraph_msgs.msg import Clock
 
-    from esc_common.ros_node import stack_qos
     from esc_interfaces.msg import PlantTruth, SensorData
+    from esc_ros.ros_node import stack_qos
     pubs = {t: node.create_publisher(cls, t, stack_qos())
             for t, cls in (('/clock', Clock), ('/esc/sensors', SensorData), ('/esc/plant/truth', PlantTruth))}
     if not wait_until(lambda: all(p.get_subscription_count() >= len(KILLS) for p in pubs.values()), 30):
@@ -276,7 +277,7 @@ def test_a_killed_recorder_loses_at_most_the_last_half_second(tmp_path):
         for name, (_, _, drain_s) in KILLS.items():
             params = {'output': str(tmp_path / name),
                       'topics': [topics.CLOCK, topics.SENSORS, topics.PLANT_TRUTH], 'drain_s': drain_s}
-            sup.start(name, [executable('esc_plant_sim', 'recorder'), *ros_args(params),
+            sup.start(name, [executable('esc_ros', 'recorder'), *ros_args(params),
                              '-r', f'__node:=recorder_{name}'], node_env(domain))
         thread = threading.Thread(target=publish, args=(pub.node, RUN_S, sent))
         thread.start()
@@ -294,7 +295,7 @@ def test_a_killed_recorder_loses_at_most_the_last_half_second(tmp_path):
         thread.join()
     for name, kill in killed_at.items():
         bag = tmp_path / name
-        result = subprocess.run([executable('esc_plant_sim', 'bag_recover'), str(bag)],
+        result = subprocess.run([executable('esc_ros', 'bag_recover'), str(bag)],
                                 capture_output=True, text=True, timeout=60)
         required = [k for k, t in sent.items() if t < kill - AT_RISK_S]
         if result.returncode == 2:

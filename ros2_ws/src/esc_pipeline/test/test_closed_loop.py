@@ -9,11 +9,11 @@ import math
 import numpy as np
 import pytest
 
-from esc_bringup.closed_loop import run_closed_loop, summarize
-from esc_bringup.pipeline import EscPipeline
 from esc_common.metrics import SPIN_OUT_BETA, moving
 from esc_common.signals import StateStatus
 from esc_common.vehicle import load_vehicle
+from esc_pipeline.closed_loop import run_closed_loop, summarize
+from esc_pipeline.pipeline import EscPipeline
 from esc_plant_sim.offline import make_plant
 
 HIGH, LOW = 'paper_high_mu_turn_brake', 'paper_low_mu_slalom_brake'

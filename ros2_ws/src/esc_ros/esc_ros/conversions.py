@@ -1,6 +1,8 @@
-"""Conversion between the cores' data (esc_common.signals) and esc_interfaces messages.
+"""Every conversion between the cores' data (esc_common.signals) and esc_interfaces
+messages, both directions, and of stamps (sim time of a step, seconds, nanoseconds).
 
-Imports message classes only (no rclpy), so bag tools can use it too.
+Imports message classes only (no rclpy), so bag tools and the offline bag writer use the
+same code as the nodes.
 """
 
 from builtin_interfaces.msg import Time
@@ -14,10 +16,12 @@ from esc_common.signals import (
     StateEstimate,
     StateStatus,
     TireEstimate,
+    TruthSample,
     YawMoment,
 )
 from esc_interfaces.msg import (
     BrakeCommand,
+    PlantTruth,
     SensorData,
     SupervisorDebug,
     TireParameters,
@@ -30,6 +34,57 @@ NS_PER_S = 1_000_000_000
 
 def stamp_seconds(stamp: Time) -> float:
     return stamp.sec + stamp.nanosec * 1e-9
+
+
+def stamp_ns(stamp: Time) -> int:
+    return stamp.sec * NS_PER_S + stamp.nanosec
+
+
+def stamp_from_ns(ns: int) -> Time:
+    sec, nanosec = divmod(int(ns), NS_PER_S)
+    return Time(sec=sec, nanosec=nanosec)
+
+
+def step_stamp(step: int, period_ns: int) -> Time:
+    """Sim time of control step ``step`` (exact integer arithmetic, no float drift)."""
+    return stamp_from_ns(step * period_ns)
+
+
+def sensor_message(s: SensorSample, period_ns: int) -> SensorData:
+    """The stamp is the sample's sim time; ``step`` its counter (a counter fault changes
+    only the counter)."""
+    msg = SensorData()
+    msg.header.stamp = step_stamp(round(s.time * NS_PER_S / period_ns), period_ns)
+    msg.header.frame_id = 'base_link'
+    msg.version = SensorData.VERSION
+    msg.step = int(s.step)
+    msg.steering_wheel_angle = s.steering_wheel_angle
+    msg.wheel_speed = s.wheel_speed
+    msg.engine_torque = s.engine_torque
+    msg.master_cylinder_pressure = s.master_cylinder_pressure
+    msg.brake_pressure = s.brake_pressure
+    msg.ax = s.ax
+    msg.ay = s.ay
+    msg.yaw_rate = s.yaw_rate
+    return msg
+
+
+_TRUTH_FIELDS = ('vx', 'vy', 'beta', 'yaw_rate', 'yaw_acceleration', 'ax', 'ay', 'roll',
+                 'roll_rate', 'steering_wheel_angle', 'steer_angle', 'wheel_speed', 'fx', 'fy',
+                 'fz', 'slip_ratio', 'slip_angle', 'mu', 'brake_pressure', 'mz_tires',
+                 'engine_torque', 'master_cylinder_pressure', 'x', 'y', 'yaw',
+                 'lateral_displacement', 'distance')
+
+
+def truth_message(t: TruthSample, period_ns: int) -> PlantTruth:
+    msg = PlantTruth()
+    msg.header.stamp = step_stamp(int(t.step), period_ns)
+    msg.header.frame_id = 'map'
+    msg.version = PlantTruth.VERSION
+    msg.step = int(t.step)
+    for name in _TRUTH_FIELDS:
+        setattr(msg, name, getattr(t, name))
+    return msg
 
 
 def sensors_from_msg(msg: SensorData) -> SensorSample:

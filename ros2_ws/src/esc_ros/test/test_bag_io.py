@@ -17,8 +17,8 @@ from rosbags.rosbag2 import StoragePlugin, Writer
 from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 import yaml
 
-from esc_common import bag_io
-from esc_common.bag_io import (
+from esc_ros import bag_io
+from esc_ros.bag_io import (
     FLUSH_AGE_S,
     BagWriter,
     definition_mismatches,

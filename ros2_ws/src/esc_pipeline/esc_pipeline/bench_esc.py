@@ -1,7 +1,7 @@
 """ESC benchmark (JSON): supervisor step and its stages, the closed-form solve against
 OSQP on the identical condensed QP, and one full pipeline step.
 
-    python -m esc_bringup.bench_esc --output results/bench_esc.json
+    python -m esc_pipeline.bench_esc --output results/bench_esc.json
 
 Inputs are the states of a closed-loop run of the high-mu paper scenario, so every stage
 is timed on the problems the ESC really solves (active steps only for the MPC stages).
@@ -13,9 +13,9 @@ import numpy as np
 import osqp
 from scipy import sparse
 
-from esc_bringup.closed_loop import run_closed_loop
-from esc_bringup.pipeline import EscPipeline
 from esc_common.reports import emit_json, machine
+from esc_pipeline.closed_loop import run_closed_loop
+from esc_pipeline.pipeline import EscPipeline
 from esc_plant_sim.offline import make_plant
 from esc_supervisor import mpc
 from esc_supervisor.discretization import zoh

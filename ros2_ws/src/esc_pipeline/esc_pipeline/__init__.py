@@ -1,0 +1,1 @@
+"""The assembled ESC pipeline, the offline closed loop and the ESC benchmark."""

@@ -1,0 +1,1 @@
+"""ROS glue of the ESC stack: message conversions, node base, bags, recorder, replay."""
