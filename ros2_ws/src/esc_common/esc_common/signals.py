@@ -1,6 +1,8 @@
 """Data exchanged between the ESC blocks (mirrors of the esc_interfaces messages, no ROS).
 
-The cores take and return these; the nodes convert them to and from messages.
+The cores take and return these; the nodes convert them to and from messages. Every
+one is built by keyword (``kw_only``), complete: a later stage that changes a field makes
+a new one with ``dataclasses.replace``.
 """
 from dataclasses import dataclass, field
 from enum import IntEnum, IntFlag
@@ -8,7 +10,7 @@ from enum import IntEnum, IntFlag
 import numpy as np
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, kw_only=True)
 class SensorSample:
     """SensorData: one 50 Hz sample of the production sensor set (SI)."""
 
@@ -55,7 +57,7 @@ LATERAL_SIGNALS = BIT['ay'] | BIT['yaw_rate'] | BIT['steering_wheel_angle'] | su
     BIT[f'brake_pressure[{i}]'] for i in range(4))
 
 
-@dataclass
+@dataclass(kw_only=True)
 class StateEstimate:
     """VehicleState: estimated vehicle state (SI, ISO 8855, wheels FL FR RL RR)."""
 
@@ -85,7 +87,7 @@ class StateEstimate:
     brake_pressure: np.ndarray = field(default_factory=lambda: np.zeros(4))  # Pa, believed
 
 
-@dataclass
+@dataclass(kw_only=True)
 class TireEstimate:
     """TireParameters: axle cornering stiffness and road friction."""
 
@@ -112,7 +114,7 @@ class Saturation(IntEnum):
     LOW_SPEED = 4
 
 
-@dataclass
+@dataclass(kw_only=True)
 class YawMoment:
     """YawMomentCommand plus the supervisor's debug values."""
 
@@ -133,7 +135,7 @@ class YawMoment:
     tau: float = 0.0
 
 
-@dataclass
+@dataclass(kw_only=True)
 class BrakeTargets:
     """BrakeCommand: wheel pressure targets (Pa), driver + ESC after slip limiting."""
 
@@ -160,7 +162,7 @@ def prior_tires(c_front: float, c_rear: float, mu: float) -> TireEstimate:
                         excited=False)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, kw_only=True)
 class TruthSample:
     """Ground truth at the instant of the sensor sample (SI, ISO 8855)."""
 
@@ -195,7 +197,7 @@ class TruthSample:
     distance: float
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, kw_only=True)
 class MasterRelative:
     """Brake targets made with an estimate of the driver's demand (the ESC's master-cylinder
     sensor is faulty): the hydraulics apply ``pressure + (true master-cylinder pressure -

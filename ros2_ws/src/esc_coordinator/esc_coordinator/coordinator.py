@@ -115,8 +115,8 @@ class Coordinator:
         base = np.full(4, driver)
         if reason:
             self.reset()
-            return BrakeTargets(command.step, base, np.zeros(4), driver, safe_state=True,
-                                reason=reason)
+            return BrakeTargets(step=command.step, pressure=base, esc_pressure=np.zeros(4),
+                                driver_pressure=driver, safe_state=True, reason=reason)
         esc = np.zeros(4)
         if abs(command.mz) >= cfg.min_moment:
             model = self.wheel_model(s, t, driver)
@@ -132,5 +132,6 @@ class Coordinator:
             target = np.clip(target, self.previous - step, self.previous + step)
         target = np.clip(target, 0.0, cfg.max_pressure)
         self.previous = target.copy()
-        return BrakeTargets(command.step, target, esc, driver, limited,
+        return BrakeTargets(step=command.step, pressure=target, esc_pressure=esc,
+                            driver_pressure=driver, slip_limited=limited,
                             master_relative=bool(s.sensor_faults & BIT['master_cylinder_pressure']))

@@ -17,12 +17,13 @@ from esc_plant_sim.offline import make_plant, run
 
 VEHICLE = load_vehicle('d_class_sedan')
 CFG = load_config(CoordinatorConfig, 'esc_coordinator', 'coordinator.yaml', 'coordinator')
-TIRES = TireEstimate(0, VEHICLE.cornering_stiffness_front, VEHICLE.cornering_stiffness_rear,
-                     0.85, 1.0, True)
+TIRES = TireEstimate(step=0, c_front=VEHICLE.cornering_stiffness_front,
+                     c_rear=VEHICLE.cornering_stiffness_rear, mu=0.85, confidence=1.0, excited=True)
 
 
 def command(mz: float, step: int = 0) -> YawMoment:
-    return YawMoment(step, mz, 0.0, 0.0, 0.0, Mode.OVERSTEER, Saturation.NONE)
+    return YawMoment(step=step, mz=mz, mz_desired=0.0, yaw_rate_desired=0.0, beta_desired=0.0,
+                     mode=Mode.OVERSTEER, saturation=Saturation.NONE)
 
 
 def turning_state(alpha=(0.04, 0.04, 0.03, 0.03), delta=0.05, fz=(3000, 6000, 2000, 4000)):

@@ -101,4 +101,6 @@ def plant_target(b: BrakeTargets) -> np.ndarray | MasterRelative | None:
     estimate, else the pressures."""
     if b.safe_state:
         return None
-    return MasterRelative(b.pressure, b.driver_pressure) if b.master_relative else b.pressure
+    if b.master_relative:
+        return MasterRelative(pressure=b.pressure, assumed_master=b.driver_pressure)
+    return b.pressure

@@ -151,7 +151,9 @@ class Supervisor:
         cfg = self.cfg
         if cfg.variant == 'off':
             self.active = False
-            return YawMoment(s.step, 0.0, 0.0, 0.0, 0.0, Mode.OFF, Saturation.NONE, 'ESC off')
+            return YawMoment(step=s.step, mz=0.0, mz_desired=0.0, yaw_rate_desired=0.0,
+                             beta_desired=0.0, mode=Mode.OFF, saturation=Saturation.NONE,
+                             reason='ESC off')
         values = [s.vx, s.vy, s.beta, s.yaw_rate, s.yaw_acceleration, s.steer_angle,
                   s.fy_front, s.fy_rear, t.c_front, t.c_rear, t.mu, *s.fx, *s.fz, *s.slip_angle]
         if s.status == StateStatus.INVALID or not all(math.isfinite(x) for x in values):
@@ -190,11 +192,21 @@ class Supervisor:
         utilisation = max(front.force / front.force_max if front.force_max else 1.0,
                           rear.force / rear.force_max if rear.force_max else 1.0)
         self._update_activation(yaw_error, beta_error, utilisation)
-        base = YawMoment(s.step, 0.0, float(mz_d[0]), float(r_now), float(beta_d[0]),
-                         Mode.INACTIVE, Saturation.NONE, '', front.force_max, rear.force_max,
-                         lin_f.slope, lin_r.slope, lin_f.intercept, lin_r.intercept, tau)
-        if not self.active:
-            return base
+        if self.active:
+            mz, mode, saturation, reason = self._intervention(s, r_now, case, clamped, info)
+        else:
+            mz, mode, saturation, reason = 0.0, Mode.INACTIVE, Saturation.NONE, ''
+        return YawMoment(step=s.step, mz=mz, mz_desired=float(mz_d[0]),
+                         yaw_rate_desired=float(r_now), beta_desired=float(beta_d[0]), mode=mode,
+                         saturation=saturation, reason=reason, fy_front_max=front.force_max,
+                         fy_rear_max=rear.force_max, c_front0=lin_f.slope, c_rear0=lin_r.slope,
+                         fy_front0=lin_f.intercept, fy_rear0=lin_r.intercept, tau=tau)
+
+    def _intervention(self, s: StateEstimate, r_now: float, case: ds.Case, clamped: bool,
+                      info: StepInfo) -> tuple[float, Mode, Saturation, str]:
+        """(M_z, mode, saturation, reason) of an active ESC: the variant's moment, limited
+        to max_moment."""
+        cfg = self.cfg
         if cfg.variant == 'rule_based':
             mz = self._rule_based(s, r_now)
         else:
@@ -208,8 +220,7 @@ class Supervisor:
         if abs(mz) > cfg.max_moment:
             mz = math.copysign(cfg.max_moment, mz)
             saturation, reason = Saturation.MOMENT_LIMIT, f'|M_z| limited to {cfg.max_moment:.0f} N m'
-        base.mz, base.mode, base.saturation, base.reason = float(mz), mode, saturation, reason
-        return base
+        return float(mz), mode, saturation, reason
 
     def _update_activation(self, yaw_error: float, beta_error: float, utilisation: float) -> None:
         cfg = self.cfg
@@ -264,7 +275,9 @@ class Supervisor:
         return mz
 
     def _safe(self, step: int, saturation: Saturation, reason: str) -> YawMoment:
-        return YawMoment(step, 0.0, 0.0, 0.0, 0.0, Mode.INACTIVE, saturation, reason)
+        return YawMoment(step=step, mz=0.0, mz_desired=0.0, yaw_rate_desired=0.0,
+                         beta_desired=0.0, mode=Mode.INACTIVE, saturation=saturation,
+                         reason=reason)
 
 
 def yaw_rate_limit_clip(r: float, limit: float) -> float:
