@@ -89,8 +89,9 @@ class CoordinatorNode(EscNode):
             self.core.reset()
             driver = sensors.master_cylinder_pressure
             driver = min(max(driver, 0.0), self.core.cfg.max_pressure) if np.isfinite(driver) else 0.0
-            targets = BrakeTargets(step, np.full(4, driver), np.zeros(4), driver, safe_state=True,
-                                   reason=reason)
+            targets = BrakeTargets(step=step, pressure=np.full(4, driver),
+                                   esc_pressure=np.zeros(4), driver_pressure=driver,
+                                   safe_state=True, reason=reason)
         self._finish_step(step, targets, ERROR, reason, started)
 
 

@@ -170,7 +170,8 @@ class PlantSimNode(Node):
                                    'rebuild esc_interfaces for every node', throttle_duration_sec=1.0)
             return
         pressure = np.array(msg.pressure, dtype=float)
-        target = MasterRelative(pressure, msg.driver_pressure) if msg.master_relative else pressure
+        target = MasterRelative(pressure=pressure, assumed_master=msg.driver_pressure) \
+            if msg.master_relative else pressure
         self._commands.setdefault(msg.step, (target, bool(msg.safe_state)))
         self._commands_seen = True
         if self.timing_log:
