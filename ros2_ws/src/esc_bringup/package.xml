@@ -7,6 +7,9 @@
   <maintainer email="esc-stack@example.org">ESC stack maintainers</maintainer>
   <license>Apache-2.0</license>
 
+  <exec_depend>rclpy</exec_depend>
+  <exec_depend>ament_index_python</exec_depend>
+  <exec_depend>domain_coordinator</exec_depend>
   <exec_depend>esc_common</exec_depend>
   <exec_depend>esc_pipeline</exec_depend>
   <exec_depend>esc_ros</exec_depend>
@@ -14,8 +17,14 @@
   <exec_depend>esc_estimators</exec_depend>
   <exec_depend>esc_supervisor</exec_depend>
   <exec_depend>esc_coordinator</exec_depend>
+  <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
   <test_depend>python3-pytest</test_depend>
+  <test_depend>diagnostic_msgs</test_depend>
+  <test_depend>rosgraph_msgs</test_depend>
+  <test_depend>esc_interfaces</test_depend>
+  <test_depend>python3-mcap-pip</test_depend>
+  <test_depend>python3-rosbags-pip</test_depend>
 
   <export>
     <build_type>ament_python</build_type>

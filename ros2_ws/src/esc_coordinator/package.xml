@@ -7,14 +7,12 @@
   <maintainer email="esc-stack@example.org">ESC stack maintainers</maintainer>
   <license>Apache-2.0</license>
 
-  <exec_depend>rclpy</exec_depend>
   <exec_depend>esc_common</exec_depend>
   <exec_depend>esc_ros</exec_depend>
   <exec_depend>esc_interfaces</exec_depend>
-  <exec_depend>diagnostic_msgs</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
-  <exec_depend>python3-scipy</exec_depend>
   <test_depend>python3-pytest</test_depend>
+  <test_depend>esc_plant_sim</test_depend>
 
   <export>
     <build_type>ament_python</build_type>

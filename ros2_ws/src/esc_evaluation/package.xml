@@ -12,6 +12,9 @@
   <exec_depend>esc_ros</exec_depend>
   <exec_depend>esc_bringup</exec_depend>
   <exec_depend>esc_plant_sim</exec_depend>
+  <exec_depend>esc_supervisor</exec_depend>
+  <exec_depend>esc_coordinator</exec_depend>
+  <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-scipy</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
   <test_depend>python3-pytest</test_depend>

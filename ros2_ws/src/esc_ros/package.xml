@@ -8,6 +8,7 @@
   <license>Apache-2.0</license>
 
   <exec_depend>rclpy</exec_depend>
+  <exec_depend>ament_index_python</exec_depend>
   <exec_depend>esc_common</exec_depend>
   <exec_depend>esc_interfaces</exec_depend>
   <exec_depend>builtin_interfaces</exec_depend>
@@ -20,6 +21,7 @@
   <exec_depend>python3-mcap-pip</exec_depend>
   <exec_depend>python3-zstandard</exec_depend>
   <test_depend>python3-pytest</test_depend>
+  <test_depend>python3-mcap-ros2-support-pip</test_depend>
 
   <export>
     <build_type>ament_python</build_type>
