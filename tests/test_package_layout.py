@@ -13,12 +13,15 @@ import pytest
 
 SRC = Path(__file__).resolve().parents[1] / 'ros2_ws' / 'src'
 
-# Python libraries and their rosdep keys, from rosdistro's rosdep/python.yaml: system
-# packages are python3-<name>; a library packaged only on PyPI has a python3-<pypi name>-pip
-# key. python3-rosbags-pip (rosdistro PR 37795), python3-mcap-pip and the mcap-ros2-support
-# key (PR 36081) are pip keys. python3-numba's Ubuntu rule names no release after focal,
-# and rosdep has no osqp key (Debian has no python3-osqp): python3-osqp-pip follows the pip
-# key convention and still has to be added to rosdistro.
+# Python libraries and their rosdep keys, named as rosdistro's rosdep/python.yaml names
+# them: python3-<name> for a Debian/Ubuntu package, python3-<PyPI name>-pip for a library
+# only on PyPI. In the copy of python.yaml this was checked against: python3-matplotlib,
+# -numba (its Ubuntu rule names only bionic and focal), -numpy, -pytest, -scipy and -yaml.
+# Added to rosdistro after that copy: python3-rosbags-pip (PR 37795), python3-mcap-pip and
+# the mcap-ros2-support pip key (PR 36081). Not in it: zstandard (Debian has
+# python3-zstandard) and osqp (Debian has no python3-osqp): python3-zstandard,
+# python3-mcap-ros2-support-pip and python3-osqp-pip follow the naming rule and are still
+# to be confirmed in (or added to) rosdistro.
 PYTHON_KEYS = {
     'matplotlib': 'python3-matplotlib',
     'mcap': 'python3-mcap-pip',
