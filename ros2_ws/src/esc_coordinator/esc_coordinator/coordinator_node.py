@@ -14,7 +14,8 @@ from esc_common import topics
 from esc_common.signals import BrakeTargets
 from esc_coordinator.coordinator import Coordinator, CoordinatorConfig
 from esc_interfaces.msg import BrakeCommand, SensorData, TireParameters, VehicleState, YawMomentCommand
-from esc_ros.conversions import brakes_to_msg, command_from_msg, state_from_msg, tires_from_msg
+from esc_ros.adapters import coordinator_messages
+from esc_ros.conversions import command_from_msg, state_from_msg, tires_from_msg
 from esc_ros.esc_node import ERROR, OK, WARN, EscNode
 from esc_ros.ros_node import StopFlag, declare_config, run_node
 
@@ -25,26 +26,10 @@ class CoordinatorNode(EscNode):
         self.core = Coordinator(
             self.vehicle, declare_config(self, CoordinatorConfig, self.package, self.config_file))
         self.publisher(BrakeCommand, topics.BRAKE_COMMAND)
-        self.create_subscription(SensorData, topics.SENSORS, self.on_sensors, self.qos)
-        self.create_subscription(VehicleState, topics.VEHICLE_STATE, self.on_state, self.qos)
-        self.create_subscription(YawMomentCommand, topics.YAW_MOMENT, self.on_command, self.qos)
-        self.create_subscription(TireParameters, topics.TIRE_PARAMETERS, self.on_tires, self.qos)
-
-    def on_sensors(self, msg: SensorData) -> None:
-        if self.receive('sensors', msg.step, msg, msg.header.stamp):
-            self.poll()
-
-    def on_state(self, msg: VehicleState) -> None:
-        if self.receive('state', msg.step, state_from_msg(msg), msg.header.stamp):
-            self.poll()
-
-    def on_command(self, msg: YawMomentCommand) -> None:
-        if self.receive('command', msg.step, command_from_msg(msg), msg.header.stamp):
-            self.poll()
-
-    def on_tires(self, msg: TireParameters) -> None:
-        if self.receive('tires', msg.step, tires_from_msg(msg), msg.header.stamp):
-            self.poll()
+        self.subscribe(SensorData, topics.SENSORS, 'sensors')
+        self.subscribe(VehicleState, topics.VEHICLE_STATE, 'state', state_from_msg)
+        self.subscribe(YawMomentCommand, topics.YAW_MOMENT, 'command', command_from_msg)
+        self.subscribe(TireParameters, topics.TIRE_PARAMETERS, 'tires', tires_from_msg)
 
     def poll(self) -> None:
         for step in self.inputs.pending():
@@ -65,7 +50,7 @@ class CoordinatorNode(EscNode):
     def _finish_step(self, step: int, targets: BrakeTargets, level: int, message: str,
                      started: float) -> None:
         sensors = self.inputs.get('sensors', step)
-        self.send(topics.BRAKE_COMMAND, brakes_to_msg(targets, sensors.header.stamp))
+        self.send(coordinator_messages(targets, sensors.header.stamp))
         self.timing.add(step, started, time.time(), self.watch.last)
         self.inputs.done(step)
         self.report(sensors.header.stamp, step, level, message, input_age=self.inputs.age(step),

@@ -20,7 +20,8 @@ from esc_common import topics
 from esc_common.signals import StateStatus
 from esc_estimators.state_estimator import EstimatorConfig, VehicleStateEstimator
 from esc_interfaces.msg import SensorData, TireParameters, VehicleState
-from esc_ros.conversions import sensors_from_msg, state_to_msg, tires_from_msg
+from esc_ros.adapters import estimator_messages
+from esc_ros.conversions import sensors_from_msg, tires_from_msg
 from esc_ros.esc_node import ERROR, OK, WARN, EscNode
 from esc_ros.ros_node import StopFlag, declare_config, run_node
 
@@ -33,8 +34,8 @@ class EstimatorNode(EscNode):
         self.core = VehicleStateEstimator(
             self.vehicle, declare_config(self, EstimatorConfig, self.package, self.config_file))
         self.publisher(VehicleState, topics.VEHICLE_STATE)
-        self.create_subscription(SensorData, topics.SENSORS, self.on_sensors, self.qos)
-        self.create_subscription(TireParameters, topics.TIRE_PARAMETERS, self.on_tires, self.qos)
+        self.subscribe(SensorData, topics.SENSORS, 'sensors')
+        self.subscribe(TireParameters, topics.TIRE_PARAMETERS, 'tires', tires_from_msg)
         self.create_service(Trigger, FAULT_MEMORY_SERVICE, self.on_fault_memory)
         self.create_service(Trigger, FAULT_MEMORY_SERVICE + '/clear', self.on_clear_faults)
 
@@ -50,18 +51,6 @@ class EstimatorNode(EscNode):
         self.get_logger().info(response.message)
         return response
 
-    def on_sensors(self, msg: SensorData) -> None:
-        if msg.version != SensorData.VERSION:
-            self.get_logger().error(f'SensorData version {msg.version} != {SensorData.VERSION}: '
-                                    'rebuild the workspace', throttle_duration_sec=1.0)
-            return
-        if self.receive('sensors', msg.step, msg, msg.header.stamp):
-            self.poll()
-
-    def on_tires(self, msg: TireParameters) -> None:
-        if self.receive('tires', msg.step, tires_from_msg(msg), msg.header.stamp):
-            self.poll()
-
     def poll(self) -> None:
         for step in self.inputs.pending():
             tires, note = self.tires_for(step)
@@ -74,8 +63,8 @@ class EstimatorNode(EscNode):
         received = time.time()
         with self.watch:
             state = self.core.update(sensors_from_msg(msg), tires)
-            out = state_to_msg(state, msg.header.stamp)
-        self.send(topics.VEHICLE_STATE, out)
+            messages = estimator_messages(state, msg.header.stamp)
+        self.send(messages)
         self.timing.add(step, received, time.time(), self.watch.last)
         self.inputs.done(step)
         if state.status == StateStatus.INVALID or state.sensor_faults_latched:

@@ -5,7 +5,8 @@ import time
 from esc_common import topics
 from esc_estimators.tire_identifier import IdentifierConfig, TireIdentifier
 from esc_interfaces.msg import TireParameters, VehicleState
-from esc_ros.conversions import state_from_msg, tires_to_msg
+from esc_ros.adapters import identifier_messages
+from esc_ros.conversions import state_from_msg
 from esc_ros.esc_node import OK, WARN, EscNode
 from esc_ros.ros_node import StopFlag, declare_config, run_node
 
@@ -16,20 +17,22 @@ class TireIdentifierNode(EscNode):
         self.core = TireIdentifier(
             self.vehicle, declare_config(self, IdentifierConfig, self.package, self.config_file))
         self.publisher(TireParameters, topics.TIRE_PARAMETERS)
-        self.create_subscription(VehicleState, topics.VEHICLE_STATE, self.on_state, self.qos)
+        self.subscribe(VehicleState, topics.VEHICLE_STATE, 'state')
 
-    def on_state(self, msg: VehicleState) -> None:
-        if not self.receive('state', msg.step, None, msg.header.stamp):
-            return
+    def poll(self) -> None:
+        for step in self.inputs.pending():
+            self._process(step, self.inputs.get('state', step))
+
+    def _process(self, step: int, msg: VehicleState) -> None:
         received = time.time()
         with self.watch:
             tires = self.core.update(state_from_msg(msg))
-            out = tires_to_msg(tires, msg.header.stamp)
-        self.send(topics.TIRE_PARAMETERS, out)
-        self.timing.add(msg.step, received, time.time(), self.watch.last)
-        self.inputs.done(msg.step)
+            messages = identifier_messages(tires, msg.header.stamp)
+        self.send(messages)
+        self.timing.add(step, received, time.time(), self.watch.last)
+        self.inputs.done(step)
         level = OK if msg.status == VehicleState.STATUS_OK else WARN
-        self.report(msg.header.stamp, msg.step, level,
+        self.report(msg.header.stamp, step, level,
                     'ok' if level == OK else f'state not OK: {msg.status_reason}',
                     mu=f'{tires.mu:.3f}', c_front=f'{tires.c_front:.0f}',
                     c_rear=f'{tires.c_rear:.0f}', confidence=f'{tires.confidence:.2f}')

@@ -26,12 +26,12 @@ last samples only in answer to a heartbeat).
 from collections.abc import Iterator
 import contextlib
 import json
+import math
 import os
 from pathlib import Path
 import tempfile
 import time
 
-from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 import numpy as np
 from rclpy.duration import Duration
 from rclpy.event_handler import PublisherEventCallbacks, SubscriptionEventCallbacks
@@ -43,11 +43,20 @@ import yaml
 from esc_common import topics
 from esc_common.signals import MasterRelative
 from esc_interfaces.msg import BrakeCommand, PlantTruth, SensorData
-from esc_plant_sim.faults import check_within, describe, faults_from_text
+from esc_plant_sim.faults import Fault, check_within, describe, faults_from_text
 from esc_plant_sim.offline import make_plant
 from esc_plant_sim.sensors import CHANNELS, SensorNoise
 from esc_ros.conversions import sensor_message, step_stamp, truth_message
-from esc_ros.ros_node import StopFlag, declare, run_node, stack_qos
+from esc_ros.ros_node import (
+    OK,
+    WARN,
+    Diagnostics,
+    StopFlag,
+    TimingLog,
+    declare,
+    run_node,
+    stack_qos,
+)
 
 DIAGNOSTIC_EVERY = 50   # steps (1 s of sim time)
 HEARTBEAT_S = 1.0       # wall s between diagnostics while waiting for peers
@@ -62,6 +71,14 @@ WRITER_PROFILE = """<?xml version="1.0" encoding="UTF-8" ?>
 """
 
 
+def mapping_parameter(name: str, text: str) -> dict | None:
+    """A string parameter holding a YAML mapping, read (None when empty)."""
+    parsed = yaml.safe_load(text) if text else None
+    if parsed is not None and not isinstance(parsed, dict):
+        raise ValueError(f'parameter {name}: {text!r} is not a YAML mapping')
+    return parsed
+
+
 class PlantSimNode(Node):
     def __init__(self, stop: StopFlag) -> None:
         super().__init__('plant_sim')
@@ -72,11 +89,32 @@ class PlantSimNode(Node):
                             'YAML mapping of dotted scenario fields to values, e.g. '
                             '"{driver.steering.amplitude_deg: 180}"')
         vehicle = declare(self, 'vehicle', '', "vehicle name or YAML path; '' = the scenario's")
-        self.mode = declare(self, 'mode', 'lockstep', 'lockstep | realtime')
-        self.time_scale = declare(self, 'time_scale', 1.0,
-                                  'realtime only: sim seconds per wall second', 0.01, 100.0)
+        self._declare_stepping()
         rate = declare(self, 'integration_rate_hz', 1000.0,
                        'fixed RK4 rate of the plant, a multiple of 50 Hz', 50.0, 20000.0)
+        noise = self._declare_noise()
+        self._declare_outputs()
+        parsed = mapping_parameter('scenario_overrides', overrides)
+        faults = self._declare_faults()
+        self.plant = make_plant(scenario, vehicle or None, rate, noise, parsed, faults)
+        check_within(faults, self.plant.scenario.duration, 'parameter faults')
+        self.plant.warm_up()
+        self.period_ns = int(round(self.plant.period * 1e9))
+        self._create_endpoints()
+        self._init_counters()
+        self.get_logger().info(
+            f'scenario {self.plant.scenario.name} ({self.plant.scenario.duration} s), vehicle '
+            f'{self.plant.model.vehicle.name}, {self.mode}, {rate:.0f} Hz internal'
+            + (f'; faults: {describe(self.plant.faults)}' if self.plant.faults else ''))
+
+    # ---- set-up --------------------------------------------------------------------
+    def _declare_stepping(self) -> None:
+        """How steps are paced, and what must be up before the first one."""
+        self.mode = declare(self, 'mode', 'lockstep', 'lockstep | realtime')
+        if self.mode not in ('lockstep', 'realtime'):
+            raise ValueError(f"parameter mode: {self.mode!r} is not 'lockstep' or 'realtime'")
+        self.time_scale = declare(self, 'time_scale', 1.0,
+                                  'realtime only: sim seconds per wall second', 0.01, 100.0)
         self.command_timeout = declare(self, 'command_timeout_s', 1.0,
                                        'lockstep: wall time to wait for the brake command', 0.001, 60.0)
         self.max_age = declare(self, 'command_max_age_steps', 5,
@@ -91,38 +129,38 @@ class PlantSimNode(Node):
                                        'lockstep: wait for a brake-command publisher at start')
         self.discovery_timeout = declare(self, 'discovery_timeout_s', 20.0,
                                          'wall time allowed for discovery at start', 0.1, 600.0)
+
+    def _declare_noise(self) -> SensorNoise:
         seed = declare(self, 'noise_seed', 0, 'seed of the sensor noise', 0, 2**31 - 1)
         std = declare(self, 'noise_std', [0.0] * len(CHANNELS),
                       f'sensor noise standard deviation, SI, in the order {list(CHANNELS)}')
         bias = declare(self, 'noise_bias', [0.0] * len(CHANNELS),
                        f'sensor bias, SI, in the order {list(CHANNELS)}')
-        self.summary_path = declare(self, 'summary_path', '',
-                                    'write a JSON run summary here at the end (optional)')
-        self.timing_log = declare(self, 'timing_log', '',
-                                  'write per-step wall times (sensor published, brake command '
-                                  'arrived) as CSV here at the end (benchmark)')
-        fault_text = declare(self, 'faults', '',
-                             'fault injection: YAML/JSON list of fault mappings added to the '
-                             "scenario's, e.g. '[{channel: yaw_rate, kind: dropout, start_s: 3.0, "
-                             "end_s: 3.5}]' (kinds and fields: esc_plant_sim/faults.py; '' = none)")
-        self._published_at: dict[int, float] = {}
-        self._command_at: dict[int, float] = {}
-        if self.mode not in ('lockstep', 'realtime'):
-            raise ValueError(f"parameter mode: {self.mode!r} is not 'lockstep' or 'realtime'")
         for name, values in (('noise_std', std), ('noise_bias', bias)):
             if len(values) != len(CHANNELS):
                 raise ValueError(f'parameter {name}: needs {len(CHANNELS)} values, got {len(values)}')
-        noise = SensorNoise(dict(zip(CHANNELS, std, strict=True)),
-                            dict(zip(CHANNELS, bias, strict=True)), seed)
-        parsed = yaml.safe_load(overrides) if overrides else None
-        if parsed is not None and not isinstance(parsed, dict):
-            raise ValueError(f'parameter scenario_overrides: {overrides!r} is not a YAML mapping')
-        faults = faults_from_text(fault_text, 'parameter faults')
-        self.plant = make_plant(scenario, vehicle or None, rate, noise, parsed, faults)
-        check_within(faults, self.plant.scenario.duration, 'parameter faults')
-        self.plant.warm_up()
-        self.period_ns = int(round(self.plant.period * 1e9))
+        return SensorNoise(dict(zip(CHANNELS, std, strict=True)),
+                           dict(zip(CHANNELS, bias, strict=True)), seed)
 
+    def _declare_faults(self) -> tuple[Fault, ...]:
+        text = declare(self, 'faults', '',
+                       'fault injection: YAML/JSON list of fault mappings added to the '
+                       "scenario's, e.g. '[{channel: yaw_rate, kind: dropout, start_s: 3.0, "
+                       "end_s: 3.5}]' (kinds and fields: esc_plant_sim/faults.py; '' = none)")
+        return faults_from_text(text, 'parameter faults')
+
+    def _declare_outputs(self) -> None:
+        """The run summary and the timing log, written at the end."""
+        self.summary_path = declare(self, 'summary_path', '',
+                                    'write a JSON run summary here at the end (optional)')
+        self.timing = TimingLog(declare(self, 'timing_log', '',
+                                        'write per-step wall times (sensor published, brake '
+                                        'command arrived) as CSV here at the end (benchmark)'),
+                                ('sensor_published', 'command_arrived'))
+        self._published_at: dict[int, float] = {}
+        self._command_at: dict[int, float] = {}
+
+    def _create_endpoints(self) -> None:
         qos = stack_qos()
         # DDS-level matching (not graph discovery) decides when the first step may go out,
         # so a reliable subscriber that is up receives step 0.
@@ -130,15 +168,18 @@ class PlantSimNode(Node):
         self.clock_pub = self._publisher(Clock, topics.CLOCK, qos)
         self.sensor_pub = self._publisher(SensorData, topics.SENSORS, qos)
         self.truth_pub = self._publisher(PlantTruth, topics.PLANT_TRUTH, qos)
-        self.diag_pub = self._publisher(DiagnosticArray, topics.DIAGNOSTICS, qos)
+        self.diag = Diagnostics(
+            self, 'esc_plant_sim: plant_sim', 'plant',
+            PublisherEventCallbacks(matched=self._matched(topics.DIAGNOSTICS)))
         self.create_subscription(
             BrakeCommand, topics.BRAKE_COMMAND, self._on_command, qos,
             event_callbacks=SubscriptionEventCallbacks(matched=self._matched(topics.BRAKE_COMMAND)))
+
+    def _init_counters(self) -> None:
         # step -> (pressure, safe_state) of the first command received for that step
-        self._commands: dict[int, tuple[np.ndarray, bool]] = {}
+        self._commands: dict[int, tuple[np.ndarray | MasterRelative, bool]] = {}
         self._commands_seen = False
-        self.published = {t: 0 for t in (topics.CLOCK, topics.SENSORS, topics.PLANT_TRUTH,
-                                         topics.DIAGNOSTICS)}
+        self.published = {t: 0 for t in (topics.CLOCK, topics.SENSORS, topics.PLANT_TRUTH)}
         self.timeouts = 0
         self.deadline_misses = 0
         self.stale_fallbacks = 0
@@ -146,10 +187,6 @@ class PlantSimNode(Node):
         self.safe_state_steps = 0
         self.overruns = 0
         self._step_time = 0.0
-        self.get_logger().info(
-            f'scenario {self.plant.scenario.name} ({self.plant.scenario.duration} s), vehicle '
-            f'{self.plant.model.vehicle.name}, {self.mode}, {rate:.0f} Hz internal'
-            + (f'; faults: {describe(self.plant.faults)}' if self.plant.faults else ''))
 
     def _matched(self, topic: str):
         self.matched[topic] = 0
@@ -164,17 +201,17 @@ class PlantSimNode(Node):
 
     # ---- inputs --------------------------------------------------------------------
     def _on_command(self, msg: BrakeCommand) -> None:
-        if msg.version != BrakeCommand.VERSION:
+        step = self.plant.step_index
+        if self.diag.wrong_version(topics.BRAKE_COMMAND, msg, step_stamp(step, self.period_ns),
+                                   {'step': step}):
             self.rejected_commands += 1
-            self.get_logger().warn(f'brake command version {msg.version} != {BrakeCommand.VERSION}: '
-                                   'rebuild esc_interfaces for every node', throttle_duration_sec=1.0)
             return
         pressure = np.array(msg.pressure, dtype=float)
         target = MasterRelative(pressure=pressure, assumed_master=msg.driver_pressure) \
             if msg.master_relative else pressure
         self._commands.setdefault(msg.step, (target, bool(msg.safe_state)))
         self._commands_seen = True
-        if self.timing_log:
+        if self.timing.enabled:
             self._command_at.setdefault(msg.step, time.time())
 
     def _command_for(self, step: int) -> np.ndarray | MasterRelative | None:
@@ -208,7 +245,7 @@ class PlantSimNode(Node):
         for delivered in self.plant.deliveries(sensor):
             self.sensor_pub.publish(sensor_message(delivered, self.period_ns))
             self.published[topics.SENSORS] += 1
-        if self.timing_log:
+        if self.timing.enabled:
             self._published_at[step] = time.time()
         self.clock_pub.publish(clock)
         self.truth_pub.publish(truth_message(truth, self.period_ns))
@@ -216,9 +253,8 @@ class PlantSimNode(Node):
             self.published[topic] += 1
         if step % DIAGNOSTIC_EVERY == 0:
             problems = self.timeouts + self.deadline_misses + self.rejected_commands
-            self._publish_diagnostics(clock.clock, DiagnosticStatus.WARN if problems else DiagnosticStatus.OK,
-                                      'commands late or missing' if problems else 'running',
-                                      self._counters())
+            self.diag.publish(clock.clock, WARN if problems else OK,
+                              'commands late or missing' if problems else 'running', self._counters())
         self._step_time += time.perf_counter() - started
 
     def _counters(self) -> dict[str, int]:
@@ -227,15 +263,6 @@ class PlantSimNode(Node):
                 'realtime_overruns': self.overruns, 'rejected_commands': self.rejected_commands,
                 'safe_state_steps': self.safe_state_steps,
                 'invalid_brake_targets': self.plant.invalid_targets}
-
-    def _publish_diagnostics(self, when, level: bytes, message: str, values: dict) -> None:
-        status = DiagnosticStatus(name='esc_plant_sim: plant_sim', hardware_id='plant',
-                                  level=level, message=message)
-        status.values = [KeyValue(key=k, value=str(v)) for k, v in values.items()]
-        array = DiagnosticArray(status=[status])
-        array.header.stamp = when
-        self.diag_pub.publish(array)
-        self.published[topics.DIAGNOSTICS] += 1
 
     # ---- run -----------------------------------------------------------------------
     def _wait_for_peers(self, executor: SingleThreadedExecutor) -> bool:
@@ -270,9 +297,8 @@ class PlantSimNode(Node):
         what = ', '.join(f'{t} {self.matched[t]}/{n} '
                          + ('publishers' if t == topics.BRAKE_COMMAND else 'subscribers')
                          for t, n in missing.items())
-        self._publish_diagnostics(step_stamp(0, self.period_ns), DiagnosticStatus.WARN,
-                                  f'waiting for peers: {what}',
-                                  {f'matched[{t}]': f'{self.matched[t]}/{n}' for t, n in missing.items()})
+        self.diag.publish(step_stamp(0, self.period_ns), WARN, f'waiting for peers: {what}',
+                          {f'matched[{t}]': f'{self.matched[t]}/{n}' for t, n in missing.items()})
 
     def _wait_for_acks(self) -> list[str]:
         """Wait until every matched reader acknowledged everything, one deadline for all
@@ -280,7 +306,7 @@ class PlantSimNode(Node):
         deadline = time.monotonic() + ACK_DEADLINE_S
         unacknowledged = []
         for topic, pub in ((topics.CLOCK, self.clock_pub), (topics.SENSORS, self.sensor_pub),
-                           (topics.PLANT_TRUTH, self.truth_pub), (topics.DIAGNOSTICS, self.diag_pub)):
+                           (topics.PLANT_TRUTH, self.truth_pub), (topics.DIAGNOSTICS, self.diag.pub)):
             remaining = max(0.0, deadline - time.monotonic())
             if not pub.wait_for_all_acked(Duration(nanoseconds=int(remaining * 1e9))):
                 unacknowledged.append(topic)
@@ -345,7 +371,8 @@ class PlantSimNode(Node):
             'mode': self.mode, 'faults': describe(self.plant.faults),
             'steps': self.plant.step_index + 1, 'sim_time_s': sim,
             'wall_time_s': wall, 'real_time_factor': sim / wall if wall > 0 else None,
-            'published': self.published, 'unacknowledged_topics': unacknowledged,
+            'published': {**self.published, topics.DIAGNOSTICS: self.diag.count},
+            'unacknowledged_topics': unacknowledged,
             **{k: v for k, v in self._counters().items() if k != 'step'},
             'sample_publish_ms_mean': 1e3 * self._step_time / max(1, self.plant.step_index + 1),
         }
@@ -354,11 +381,9 @@ class PlantSimNode(Node):
         if self.summary_path:
             Path(self.summary_path).parent.mkdir(parents=True, exist_ok=True)
             Path(self.summary_path).write_text(json.dumps(summary, indent=2))
-        if self.timing_log:
-            rows = [f'{k},{t:.9f},{self._command_at.get(k, float("nan")):.9f}'
-                    for k, t in sorted(self._published_at.items())]
-            Path(self.timing_log).write_text('step,sensor_published,command_arrived\n'
-                                             + '\n'.join(rows) + '\n')
+        for k, t in sorted(self._published_at.items()):
+            self.timing.add(k, t, self._command_at.get(k, math.nan))
+        self.timing.close()
 
 
 @contextlib.contextmanager

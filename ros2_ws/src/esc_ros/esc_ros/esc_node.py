@@ -1,10 +1,12 @@
-"""Base of the four ESC nodes: vehicle and timing parameters, step-keyed inputs with a
-plausibility gate on the step counter, diagnostics with a liveness heartbeat, counting
-publishers, clean finish. Imports rclpy (node side only).
+"""Base of the four ESC nodes: vehicle and timing parameters, subscriptions that refuse a
+message of another version, step-keyed inputs with a plausibility gate on the step
+counter, diagnostics with a liveness heartbeat, counting publishers, clean finish.
+Imports rclpy (node side only).
 
 Diagnostics are stamped with the newest sim stamp the node has seen (zero before any
 input), never with wall time, so every bag's stamps lie within the run's sim time.
 """
+from collections.abc import Callable
 import time
 from typing import Any
 
@@ -19,9 +21,19 @@ from esc_common.signals import prior_tires
 from esc_common.step_gate import Verdict
 from esc_common.step_inputs import StepInputs
 from esc_common.vehicle import load_vehicle
-from esc_ros.ros_node import Diagnostics, StopFlag, Stopwatch, TimingLog, declare, stack_qos
+from esc_ros.adapters import Messages
+from esc_ros.ros_node import (
+    ERROR,
+    OK,
+    WARN,
+    Diagnostics,
+    StopFlag,
+    Stopwatch,
+    TimingLog,
+    declare,
+    stack_qos,
+)
 
-OK, WARN, ERROR = 0, 1, 2
 DIAGNOSTIC_EVERY = 50     # steps
 HEARTBEAT_S = 1.0         # wall s between liveness checks
 
@@ -70,27 +82,42 @@ class EscNode(Node):
         """Newest step this node has produced an output for (-1: none in this epoch)."""
         return self.inputs.processed
 
-    def receive(self, topic: str, step: int, value: Any, stamp: Time) -> bool:
-        """Store an input if its step counter is plausible; True if stored. A rejected,
-        duplicate or late counter is reported (the message is not used)."""
-        verdict = self.inputs.add(topic, step, value)
-        if topic == self.driving and verdict.accepted:
-            self._last_input = time.monotonic()
-            if self._silent:
-                self._silent = False
-                self.get_logger().info(f'input on {self.driving} again')
-        if verdict.accepted:
-            if topic == self.driving:
-                newer = (stamp.sec, stamp.nanosec) >= (self.last_stamp.sec, self.last_stamp.nanosec)
-                if newer or verdict is not Verdict.ACCEPT:
-                    self.last_stamp = stamp
-                if verdict is not Verdict.ACCEPT:          # resynchronised or reverted
-                    self._counter_fault(WARN, f'{topic}: {self.inputs.gate.last_reason}')
-            return True
-        if topic == self.driving:
+    def subscribe(self, msg_type: type, topic: str, key: str,
+                  value: Callable[[Any], Any] | None = None) -> None:
+        """Subscribe ``topic`` as the input ``key``: each message goes through
+        :meth:`receive` (stored as ``value(msg)``, the message itself without ``value``),
+        then what is ready is processed (:meth:`poll`)."""
+        def on_message(msg) -> None:
+            if self.receive(topic, key, msg, value):
+                self.poll()
+        self.create_subscription(msg_type, topic, on_message, self.qos)
+
+    def receive(self, topic: str, key: str, msg: Any,
+                value: Callable[[Any], Any] | None = None) -> bool:
+        """Store a message from ``topic`` as the input ``key`` of its step if it has its
+        class's VERSION and a plausible step counter; True if stored. Another version is
+        an ERROR (Diagnostics.wrong_version); a rejected, duplicate or late counter is
+        reported. A message not stored is not used."""
+        if self.diag.wrong_version(topic, msg, self.last_stamp, {'step': self.last_step}):
+            return False
+        verdict = self.inputs.add(key, msg.step, value(msg) if value else msg)
+        if key != self.driving:
+            return verdict.accepted
+        if not verdict.accepted:
             level = ERROR if verdict is Verdict.REJECT else WARN
-            self._counter_fault(level, f'{topic}: {self.inputs.gate.last_reason}')
-        return False
+            self._counter_fault(level, f'{key}: {self.inputs.gate.last_reason}')
+            return False
+        self._last_input = time.monotonic()
+        if self._silent:
+            self._silent = False
+            self.get_logger().info(f'input on {self.driving} again')
+        stamp = msg.header.stamp
+        newer = (stamp.sec, stamp.nanosec) >= (self.last_stamp.sec, self.last_stamp.nanosec)
+        if newer or verdict is not Verdict.ACCEPT:
+            self.last_stamp = stamp
+        if verdict is not Verdict.ACCEPT:          # resynchronised or reverted
+            self._counter_fault(WARN, f'{key}: {self.inputs.gate.last_reason}')
+        return True
 
     def _counter_fault(self, level: int, message: str) -> None:
         counts = self.inputs.gate.counts
@@ -122,9 +149,11 @@ class EscNode(Node):
         self.sent[topic] = 0
         return pub
 
-    def send(self, topic: str, msg) -> None:
-        self._pubs[topic].publish(msg)
-        self.sent[topic] += 1
+    def send(self, messages: Messages) -> None:
+        """Publish (topic, message) pairs (from esc_ros.adapters), counted per topic."""
+        for topic, msg in messages:
+            self._pubs[topic].publish(msg)
+            self.sent[topic] += 1
 
     def poll(self) -> None:
         """Process what is ready, or what has waited longer than the timeout."""

@@ -1,11 +1,10 @@
-"""rclpy helpers shared by every node: QoS, declared parameters, a clean main loop.
-
-The only module of esc_common that imports rclpy; the algorithm modules never do.
-"""
+"""rclpy helpers shared by every node: QoS, declared parameters, diagnostics (with the
+check of a message's version), timing logs, a clean main loop."""
 from collections.abc import Callable, Iterator, Sequence
 import contextlib
 import dataclasses
 import importlib
+import math
 import os
 from pathlib import Path
 import re
@@ -44,6 +43,8 @@ from esc_ros.node_cli import (
 )
 
 T = TypeVar('T')
+OK, WARN, ERROR = 0, 1, 2          # DiagnosticStatus levels
+THROTTLE_S = 1.0                   # wall s between two reports of the same refusal
 #: what building a node raises for a bad parameter or file: one line and exit 2
 NODE_ERRORS = (ValueError, OSError, ParameterException, yaml.YAMLError)
 STRICT_DESCRIPTION = ('refuse (exit 2) a parameter given to this node by name that it does not '
@@ -124,24 +125,47 @@ def declare_config(node: Node, cls: type[T], package: str, filename: str,
 
 
 class Diagnostics:
-    """Publishes this node's DiagnosticStatus on /diagnostics (reliable, stack depth)."""
+    """Publishes this node's DiagnosticStatus on /diagnostics (reliable, stack depth);
+    ``event_callbacks`` go to its publisher."""
 
-    def __init__(self, node: Node, name: str) -> None:
+    def __init__(self, node: Node, name: str, hardware_id: str = 'esc',
+                 event_callbacks: Any = None) -> None:
         from diagnostic_msgs.msg import DiagnosticArray
         self.node = node
         self.name = name
-        self.pub = node.create_publisher(DiagnosticArray, DIAGNOSTICS, stack_qos())
+        self.hardware_id = hardware_id
+        self.pub = node.create_publisher(DiagnosticArray, DIAGNOSTICS, stack_qos(),
+                                         event_callbacks=event_callbacks)
         self.count = 0
+        self._refused_at: dict[str, float] = {}     # topic -> wall time of its last report
 
     def publish(self, stamp, level: int, message: str, values: dict[str, Any]) -> None:
         from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
         status = DiagnosticStatus(level=bytes([level]), name=self.name, message=message,
-                                  hardware_id='esc')
+                                  hardware_id=self.hardware_id)
         status.values = [KeyValue(key=k, value=str(v)) for k, v in values.items()]
         array = DiagnosticArray(status=[status])
         array.header.stamp = stamp
         self.pub.publish(array)
         self.count += 1
+
+    def wrong_version(self, topic: str, msg: Any, stamp, values: dict[str, Any]) -> bool:
+        """True if ``msg`` (received on ``topic``) does not carry its class's VERSION: it
+        was built against other esc_interfaces and the caller drops it. Said as an ERROR,
+        in the log and on /diagnostics (with ``values``), naming the topic, the version got
+        and the one expected; at most once per THROTTLE_S per topic."""
+        expected = type(msg).VERSION
+        if msg.version == expected:
+            return False
+        now = time.monotonic()
+        if now - self._refused_at.get(topic, -math.inf) >= THROTTLE_S:
+            self._refused_at[topic] = now
+            text = (f'{topic}: message version {msg.version}, expected {expected}; dropped: '
+                    'rebuild esc_interfaces for every node')
+            self.node.get_logger().error(text)
+            self.publish(stamp, ERROR, text, {**values, 'topic': topic,
+                                              'version': msg.version, 'expected_version': expected})
+        return True
 
 
 class Stopwatch:
@@ -363,18 +387,24 @@ def run_node(factory: Callable[[StopFlag], Node], args: Sequence[str] | None = N
 
 
 class TimingLog:
-    """Per-step wall-clock timings of a node (CSV), for the bus benchmark. Disabled when
-    the path is empty."""
+    """Per-step wall-clock timings of a node (CSV: step, then ``columns`` in s), for the bus
+    benchmark. Disabled when the path is empty."""
 
-    def __init__(self, path: str) -> None:
+    def __init__(self, path: str, columns: Sequence[str] = ('received', 'published', 'processing')
+                 ) -> None:
         self.path = path
+        self.columns = tuple(columns)
         self.rows: list[str] = []
 
-    def add(self, step: int, received: float, published: float, processing: float) -> None:
+    @property
+    def enabled(self) -> bool:
+        return bool(self.path)
+
+    def add(self, step: int, *values: float) -> None:
         if self.path:
-            self.rows.append(f'{step},{received:.9f},{published:.9f},{processing:.9f}')
+            self.rows.append(','.join([str(step), *(f'{v:.9f}' for v in values)]))
 
     def close(self) -> None:
         if self.path and self.rows:
             with open(self.path, 'w') as f:
-                f.write('step,received,published,processing\n' + '\n'.join(self.rows) + '\n')
+                f.write(','.join(('step', *self.columns)) + '\n' + '\n'.join(self.rows) + '\n')

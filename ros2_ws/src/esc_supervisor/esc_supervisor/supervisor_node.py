@@ -15,7 +15,8 @@ from std_srvs.srv import SetBool
 from esc_common import topics
 from esc_common.signals import Saturation
 from esc_interfaces.msg import SupervisorDebug, TireParameters, VehicleState, YawMomentCommand
-from esc_ros.conversions import command_to_msgs, state_from_msg, tires_from_msg
+from esc_ros.adapters import supervisor_messages
+from esc_ros.conversions import state_from_msg, tires_from_msg
 from esc_ros.esc_node import ERROR, OK, WARN, EscNode
 from esc_ros.ros_node import StopFlag, declare_config, run_node
 from esc_supervisor.supervisor import VARIANTS, Supervisor, SupervisorConfig
@@ -32,8 +33,9 @@ class SupervisorNode(EscNode):
         self.enabled_variant = config.variant if config.variant != 'off' else 'proposed'
         self.publisher(YawMomentCommand, topics.YAW_MOMENT)
         self.publisher(SupervisorDebug, topics.SUPERVISOR_DEBUG)
-        self.create_subscription(VehicleState, topics.VEHICLE_STATE, self.on_state, self.qos)
-        self.create_subscription(TireParameters, topics.TIRE_PARAMETERS, self.on_tires, self.qos)
+        self.subscribe(VehicleState, topics.VEHICLE_STATE, 'state',
+                       lambda msg: (state_from_msg(msg), msg.header.stamp))
+        self.subscribe(TireParameters, topics.TIRE_PARAMETERS, 'tires', tires_from_msg)
         self.create_service(SetBool, ENABLE_SERVICE, self.on_set_enabled)
         self.add_on_set_parameters_callback(self.on_parameters)
 
@@ -57,15 +59,6 @@ class SupervisorNode(EscNode):
         self.get_logger().info(response.message)
         return response
 
-    def on_state(self, msg: VehicleState) -> None:
-        if self.receive('state', msg.step, (state_from_msg(msg), msg.header.stamp),
-                        msg.header.stamp):
-            self.poll()
-
-    def on_tires(self, msg: TireParameters) -> None:
-        if self.receive('tires', msg.step, tires_from_msg(msg), msg.header.stamp):
-            self.poll()
-
     def poll(self) -> None:
         for step in self.inputs.pending():
             tires, note = self.tires_for(step)
@@ -78,9 +71,7 @@ class SupervisorNode(EscNode):
         received = time.time()
         with self.watch:
             command = self.core.step(state, tires)
-        cmd, dbg = command_to_msgs(command, stamp, self.watch.last)
-        self.send(topics.YAW_MOMENT, cmd)
-        self.send(topics.SUPERVISOR_DEBUG, dbg)
+        self.send(supervisor_messages(command, stamp, self.watch.last))
         self.timing.add(step, received, time.time(), self.watch.last)
         self.inputs.done(step)
         if command.saturation == Saturation.INVALID_INPUT:
