@@ -11,7 +11,9 @@ setup(
     data_files=[
         ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
         ('share/' + package_name, ['package.xml']),
-        ('share/' + package_name + '/config/vehicles', glob('config/vehicles/*.yaml')),
+        # one folder per car: esc.yaml (the ESC's calibration), plant.yaml (the physics)
+        *((f'share/{package_name}/{car.rstrip("/")}', glob(f'{car}*.yaml'))
+          for car in sorted(glob('config/vehicles/*/'))),
     ],
     install_requires=['setuptools'],
     zip_safe=True,

@@ -5,6 +5,8 @@ under bags/, and print a summary computed from the bag.
     ros2 run esc_bringup run_stack                      # high mu, ESC off and on, compared
     ros2 run esc_bringup run_stack --scenario paper_low_mu_slalom_brake --variant proposed
     ros2 run esc_bringup run_stack --variant none       # the plant and the driver only
+    ros2 run esc_bringup run_stack --variant proposed --plant-vehicle /tmp/heavy_sedan
+                                   # model mismatch: the ESC keeps the scenario car's esc.yaml
 
 Each run checks that the bag holds every message each node published.
 """
@@ -27,6 +29,7 @@ from esc_common import topics
 from esc_common.validation import ConfigError
 from esc_common.vehicle import load_vehicle
 from esc_plant_sim.offline_cli import parse_overrides
+from esc_plant_sim.plant_model import load_plant_vehicle
 from esc_plant_sim.scenario import load_scenario
 from esc_ros.bag_analysis import bag_summary, delivery_counts
 from esc_ros.bag_io import topic_counts
@@ -83,9 +86,10 @@ def node_env(domain: int) -> dict[str, str]:
                 PYTHONUNBUFFERED='1')
 
 
-def git_commit(root: Path) -> str:
+def git_output(root: Path, *args: str) -> str:
+    """What ``git <args>`` prints in ``root`` ('unknown' without git or a work tree)."""
     try:
-        return subprocess.run(['git', '-C', str(root), 'rev-parse', 'HEAD'], capture_output=True,
+        return subprocess.run(['git', '-C', str(root), *args], capture_output=True,
                               text=True, check=True).stdout.strip()
     except (OSError, subprocess.CalledProcessError):
         return 'unknown'
@@ -95,8 +99,8 @@ def start_stack(sup: ProcessSupervisor, domain: int, variant: str, bag: Path,
                 extra: dict[str, dict], mode: str = 'realtime', vehicle: str | None = None
                 ) -> dict[str, dict]:
     """The recorder and, unless ``variant`` is 'none', the four ESC nodes for the plant's
-    ``mode`` and ``vehicle`` (None: their config's), connected to each other before the
-    plant starts; returns the parameters given to each node."""
+    ``mode``, with the calibration of ``vehicle`` (None: their config's), connected to each
+    other before the plant starts; returns the parameters given to each node."""
     env = node_env(domain)
     node_params: dict[str, dict] = {'recorder': {'output': str(bag), **STRICT,
                                                  **extra.get('recorder', {})}}
@@ -124,25 +128,29 @@ def start_stack(sup: ProcessSupervisor, domain: int, variant: str, bag: Path,
     return node_params
 
 
-def run_vehicle(scenario: str, overrides: dict, vehicle: str | None) -> str:
-    """The vehicle of a run: the one asked for, else the (overridden) scenario's."""
-    return vehicle or load_scenario(scenario, overrides).vehicle
+def run_vehicles(scenario: str, overrides: dict, vehicle: str | None,
+                 plant_vehicle: str | None) -> tuple[str, str]:
+    """The ESC's and the plant's car of a run: ``vehicle`` (else the overridden
+    scenario's) for both, unless ``plant_vehicle`` gives the plant another one."""
+    vehicle = vehicle or load_scenario(scenario, overrides).vehicle
+    return vehicle, plant_vehicle or vehicle
 
 
 def run_once(scenario: str, variant: str, mode: str, bag: Path, domain: int,
              overrides: dict, time_scale: float = 1.0, timeout: float = 600.0,
-             extra: dict[str, dict] | None = None, vehicle: str | None = None
-             ) -> tuple[int, dict]:
-    """One run; ``variant`` 'none' starts no ESC node. ``vehicle`` (name or YAML path;
-    None: the scenario's) goes to the plant and to every ESC node alike. ``extra`` adds
-    parameters per node."""
+             extra: dict[str, dict] | None = None, vehicle: str | None = None,
+             plant_vehicle: str | None = None) -> tuple[int, dict]:
+    """One run; ``variant`` 'none' starts no ESC node. ``vehicle`` (car name or folder;
+    None: the scenario's) gives every ESC node its esc.yaml and the plant its plant.yaml;
+    ``plant_vehicle`` (car name, folder or plant.yaml path) gives the plant another car
+    (model mismatch). ``extra`` adds parameters per node."""
     extra = extra or {}
-    vehicle = run_vehicle(scenario, overrides, vehicle)
+    vehicle, plant_vehicle = run_vehicles(scenario, overrides, vehicle, plant_vehicle)
     env = node_env(domain)
     work = Path(tempfile.mkdtemp(prefix='run_stack_'))
     with_esc = variant != 'none'
     plant_params = {
-        'scenario': scenario, 'vehicle': vehicle, 'mode': mode, 'time_scale': time_scale,
+        'scenario': scenario, 'vehicle': plant_vehicle, 'mode': mode, 'time_scale': time_scale,
         'scenario_overrides': json.dumps(overrides) if overrides else '',
         'wait_for_controller': with_esc, 'summary_path': str(work / 'plant_summary.json'),
         # sensor readers: the recorder, and the estimator and coordinator with the ESC
@@ -164,11 +172,13 @@ def run_once(scenario: str, variant: str, mode: str, bag: Path, domain: int,
     plant_summary = json.loads((work / 'plant_summary.json').read_text()) \
         if (work / 'plant_summary.json').is_file() else {}
     shutil.copytree(work / 'logs', bag / 'logs', dirs_exist_ok=True)
+    root = Path(__file__).resolve().parents[3]
     (bag / 'run_parameters.yaml').write_text(yaml.safe_dump({
         'scenario': scenario, 'scenario_overrides': overrides, 'vehicle': vehicle,
-        'variant': variant, 'mode': mode,
+        'plant_vehicle': plant_vehicle, 'variant': variant, 'mode': mode,
         'time_scale': time_scale, 'ros_domain_id': domain,
-        'git_commit': git_commit(Path(__file__).resolve().parents[3]),
+        'git_commit': git_output(root, 'rev-parse', 'HEAD'),
+        'git_describe': git_output(root, 'describe', '--always', '--dirty'),
         'nodes': node_params, 'exit_codes': codes, 'plant_summary': plant_summary},
         sort_keys=False))
     shutil.rmtree(work, ignore_errors=True)
@@ -198,8 +208,10 @@ def main(argv: list[str] | None = None) -> int:
                              '(default: off and proposed)')
     parser.add_argument('--set', action='append', default=[], metavar='KEY=VALUE',
                         help='scenario override, e.g. driver.steering.amplitude_deg=180')
-    parser.add_argument('--vehicle', help="vehicle name or YAML path for the plant and the ESC "
-                                          "(default: the scenario's)")
+    parser.add_argument('--vehicle', help="car name or folder for the ESC (its esc.yaml) and the "
+                                          "plant (its plant.yaml); default: the scenario's car")
+    parser.add_argument('--plant-vehicle', help='car name, folder or plant.yaml path for the plant '
+                                                'only (model mismatch; default: --vehicle)')
     parser.add_argument('--mode', choices=('lockstep', 'realtime'), default='lockstep')
     parser.add_argument('--time-scale', type=float, default=1.0,
                         help='realtime mode: sim seconds per wall second')
@@ -212,7 +224,10 @@ def main(argv: list[str] | None = None) -> int:
     variants = args.variant or ['off', 'proposed']
     try:                                  # refuse a bad scenario or vehicle before any process
         overrides = parse_overrides(args.set)
-        load_vehicle(run_vehicle(args.scenario, overrides, args.vehicle))
+        vehicle, plant_vehicle = run_vehicles(args.scenario, overrides, args.vehicle,
+                                              args.plant_vehicle)
+        load_vehicle(vehicle)
+        load_plant_vehicle(plant_vehicle)
     except (ConfigError, FileNotFoundError) as err:
         print(f'[run_stack] error: {err}', file=sys.stderr)
         return 2
@@ -227,7 +242,8 @@ def main(argv: list[str] | None = None) -> int:
         print(f'[run_stack] {args.scenario}, ESC {variant}, {args.mode} -> {bag} '
               f'(ROS_DOMAIN_ID={args.domain_id})', file=sys.stderr, flush=True)
         code, summary = run_once(args.scenario, variant, args.mode, bag, args.domain_id,
-                                 overrides, args.time_scale, args.timeout, vehicle=args.vehicle)
+                                 overrides, args.time_scale, args.timeout, vehicle=args.vehicle,
+                                 plant_vehicle=args.plant_vehicle)
         status = status or code
         results[variant] = summary
     print(json.dumps(results if len(results) > 1 else next(iter(results.values())), indent=2))

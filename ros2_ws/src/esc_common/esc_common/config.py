@@ -87,7 +87,7 @@ def package_config_dir(package: str) -> Path:
         path = Path(get_package_share_directory(package)) / 'config'
         if path.is_dir():
             return path
-    except (ImportError, LookupError, ValueError):
+    except (ImportError, LookupError, ValueError, OSError):   # OSError: no AMENT_PREFIX_PATH
         pass
     return Path(__file__).resolve().parents[2] / package / 'config'
 

@@ -1,6 +1,15 @@
-"""Vehicle parameters shared by the plant and every ESC block, loaded from one YAML file.
+"""A car as two descriptions, each its own file in the car's folder ``config/vehicles/<car>/``:
 
-A second car is a second file in ``config/vehicles/``; nothing in code names a car.
+- ``esc.yaml`` (schema ``esc_calibration/1``): the ESC's calibration, what an ESC supplier
+  is given (mass, inertia, geometry, wheels, steering, brake gains, driveline, tire priors,
+  sensor limits); loaded here as :class:`VehicleParams`, the only vehicle the ESC sees.
+- ``plant.yaml`` (schema ``plant_physics/1``): the car's physics as the plant simulates it
+  (the same body data plus roll, drag, brake hydraulics, engine and the Magic Formula
+  tire); loaded by ``esc_plant_sim.plant_model.load_plant_vehicle``.
+
+The fields both hold (:class:`CarData`) are read and validated once, by :func:`read_car`.
+The two files of a car may differ (model mismatch: the plant is not what the ESC
+believes). A second car is a second folder; nothing in code names a car.
 """
 from dataclasses import dataclass, replace
 from pathlib import Path
@@ -9,11 +18,20 @@ from typing import Any
 from esc_common.validation import ConfigError, Fields, load_yaml
 
 GRAVITY = 9.80665  # m/s^2
+SCHEMA_VERSION = 1
+ESC_CALIBRATION = 'esc_calibration'
+PLANT_PHYSICS = 'plant_physics'
+#: file of each description in a car's folder
+FILE_NAMES = {ESC_CALIBRATION: 'esc.yaml', PLANT_PHYSICS: 'plant.yaml'}
+#: share of the driveline torque at the front axle, per ``powertrain.driven_axle``
+FRONT_DRIVE_SHARE = {'front': 1.0, 'rear': 0.0, 'all': 0.5}
+#: keyword arguments of ``Fields.number`` for a strictly positive value
+POSITIVE: dict[str, Any] = {'low': 0.0, 'strict_low': True}
 
 
 @dataclass(frozen=True)
 class SensorLimits:
-    """Plausibility limits of the production sensors (the vehicle file's ``sensors``)."""
+    """Plausibility limits of the production sensors (the calibration's ``sensors``)."""
 
     steering_wheel_angle_max: float    # rad
     steering_rate_max: float           # rad/s
@@ -31,8 +49,8 @@ class SensorLimits:
 
 
 def _sensor_limits(f: Fields) -> SensorLimits:
-    pos = {'low': 0.0, 'strict_low': True}
-    limits = SensorLimits(
+    pos = POSITIVE
+    return SensorLimits(
         steering_wheel_angle_max=f.number('steering_wheel_angle_max', high=100.0, **pos),
         steering_rate_max=f.number('steering_rate_max', high=1000.0, **pos),
         wheel_speed_max=f.number('wheel_speed_max', high=1e4, **pos),
@@ -46,19 +64,17 @@ def _sensor_limits(f: Fields) -> SensorLimits:
         pressure_rate_max=f.number('pressure_rate_max', high=1e12, **pos),
         engine_torque_min=f.number('engine_torque_min', -1e5, 0.0),
         engine_torque_max=f.number('engine_torque_max', high=1e5, **pos))
-    f.finish()
-    return limits
 
 
 @dataclass(frozen=True)
-class VehicleParams:
-    """Body, wheel, steering and brake data (SI). Derived values are properties."""
+class CarData:
+    """What both descriptions of a car hold: body, wheel, steering, brake-gain and
+    driveline data (SI). Derived values are properties."""
 
     name: str
     mass: float
     sprung_mass: float
     yaw_inertia: float
-    roll_inertia: float
     lf: float
     wheelbase: float
     track_front: float
@@ -68,30 +84,14 @@ class VehicleParams:
     roll_centre_height_rear: float
     roll_stiffness_front: float
     roll_stiffness_rear: float
-    roll_damping_front: float
-    roll_damping_rear: float
-    drag_area: float
-    air_density: float
-    rolling_resistance: float
     wheel_radius: float
     wheel_inertia: float
     steering_ratio: float
     brake_gain_front: float
     brake_gain_rear: float
-    brake_time_constant: float
-    brake_build_rate: float
-    brake_release_rate: float
-    brake_max_pressure: float
     driven_axle: str            # front | rear | all
     overall_ratio: float        # engine / wheel speed in the highest gear
     driveline_efficiency: float
-    cornering_stiffness_front: float   # N/rad, ESC prior (axle)
-    cornering_stiffness_rear: float    # N/rad
-    longitudinal_stiffness: float      # N per unit slip, one tire
-    relaxation_length: float           # m
-    mu_prior: float
-    sensor_limits: SensorLimits
-    raw: dict[str, Any]
 
     @property
     def lr(self) -> float:
@@ -106,9 +106,14 @@ class VehicleParams:
         return 0.5 * self.track_rear
 
     @property
+    def front_drive_share(self) -> float:
+        """Fraction of the driveline torque at the front axle."""
+        return FRONT_DRIVE_SHARE[self.driven_axle]
+
+    @property
     def drive_share(self) -> tuple[float, float, float, float]:
         """Fraction of the driveline torque at each wheel (open differentials)."""
-        front = {'front': 1.0, 'rear': 0.0, 'all': 0.5}[self.driven_axle]
+        front = self.front_drive_share
         return (0.5 * front, 0.5 * front, 0.5 * (1.0 - front), 0.5 * (1.0 - front))
 
     @property
@@ -123,95 +128,148 @@ class VehicleParams:
         rear = 0.5 * self.mass * GRAVITY * self.lf / self.wheelbase
         return (front, front, rear, rear)
 
-    def scaled(self, mass: float = 1.0, yaw_inertia: float = 1.0, lf: float = 1.0) -> 'VehicleParams':
-        """A copy with mass, I_z and C.G. position scaled (for model-mismatch studies)."""
+    def scaled(self, mass: float = 1.0, yaw_inertia: float = 1.0, lf: float = 1.0):
+        """A copy (same type) with mass, I_z and C.G. position scaled (model-mismatch
+        studies)."""
         return replace(self, mass=self.mass * mass, sprung_mass=self.sprung_mass * mass,
                        yaw_inertia=self.yaw_inertia * yaw_inertia, lf=self.lf * lf)
 
 
+@dataclass(frozen=True)
+class VehicleParams(CarData):
+    """The ESC's calibration of a car (its ``esc.yaml``): the only vehicle data the ESC
+    cores and nodes get; nothing of the plant's physics is reachable from it."""
+
+    cornering_stiffness_front: float   # N/rad, ESC prior (axle)
+    cornering_stiffness_rear: float    # N/rad
+    longitudinal_stiffness: float      # N per unit slip, one tire
+    relaxation_length: float           # m
+    mu_prior: float
+    sensor_limits: SensorLimits
+
+
 def vehicle_dir() -> Path:
-    """Directory of the installed vehicle files (ament share dir, else the source tree)."""
+    """Directory of the installed car folders (ament share dir, else the source tree)."""
     try:
         from ament_index_python.packages import get_package_share_directory
         share = Path(get_package_share_directory('esc_common')) / 'config' / 'vehicles'
         if share.is_dir():
             return share
-    except (ImportError, LookupError, ValueError):
+    except (ImportError, LookupError, ValueError, OSError):   # OSError: no AMENT_PREFIX_PATH
         pass
     return Path(__file__).resolve().parents[1] / 'config' / 'vehicles'
 
 
-def vehicle_path(name_or_path: str | Path) -> Path:
-    """Resolve a vehicle given by name (``d_class_sedan``) or by file path."""
+def vehicle_path(name_or_path: str | Path, description: str = ESC_CALIBRATION) -> Path:
+    """The file of one description (``ESC_CALIBRATION`` or ``PLANT_PHYSICS``) of a car
+    given by name (``d_class_sedan``), by folder (a ``Path`` or a string with a ``/``),
+    or as a YAML file path."""
     candidate = Path(name_or_path)
     if candidate.suffix in ('.yaml', '.yml'):
         return candidate
-    path = vehicle_dir() / f'{name_or_path}.yaml'
-    if not path.is_file():
-        known = sorted(p.stem for p in vehicle_dir().glob('*.yaml'))
-        raise ConfigError(f'vehicle {name_or_path!r} not found in {vehicle_dir()}; known: {known}')
-    return path
+    file = FILE_NAMES[description]
+    if isinstance(name_or_path, Path) or '/' in name_or_path:
+        folder = candidate
+    else:
+        folder = vehicle_dir() / candidate
+        if not (folder / file).is_file():
+            known = sorted(p.parent.name for p in vehicle_dir().glob(f'*/{file}'))
+            raise ConfigError(f'vehicle {str(name_or_path)!r} not found in {vehicle_dir()}; '
+                              f'known: {known}')
+    if not (folder / file).is_file():
+        raise ConfigError(f'{folder}: no {file}; a car folder holds {" and ".join(FILE_NAMES.values())}')
+    return folder / file
+
+
+def schema_of(description: str) -> str:
+    """The ``schema:`` line value of a description, e.g. ``esc_calibration/1``."""
+    return f'{description}/{SCHEMA_VERSION}'
+
+
+class VehicleFile:
+    """One description of a car being read section by section; :meth:`finish` refuses
+    every field no reader took (a plant field in ``esc.yaml``, a typo)."""
+
+    def __init__(self, name_or_path: str | Path, description: str) -> None:
+        self.path = vehicle_path(name_or_path, description)
+        data = load_yaml(self.path)
+        schema, expected = data.get('schema'), schema_of(description)
+        if schema is None:
+            layout = ', '.join(f'{f} (schema: {schema_of(d)})' for d, f in FILE_NAMES.items())
+            raise ConfigError(
+                f'{self.path}: no schema field, an old single-file vehicle; a car is now a folder '
+                f'<car>/ with {layout}: split it as {vehicle_dir() / "d_class_sedan"} is split')
+        if schema != expected:
+            raise ConfigError(f'{self.path}: schema {schema!r} is not {expected!r}: give the '
+                              f"car's {FILE_NAMES[description]} here")
+        named = self.path.name == FILE_NAMES[description]
+        self.where = f'{self.path.parent.name}/{self.path.name}:' if named else f'{self.path.name}:'
+        self.top = Fields(data, self.where)
+        self.top.raw('schema')
+        self.name = self.top.text('name')
+        self._sections: dict[str, Fields] = {}
+
+    def section(self, key: str) -> Fields:
+        """The section ``key``, the same view for every reader of the file."""
+        if key not in self._sections:
+            self._sections[key] = self.top.sub(key)
+        return self._sections[key]
+
+    def finish(self) -> None:
+        for section in self._sections.values():
+            section.finish()
+        self.top.finish()
+
+
+def read_car(file: VehicleFile) -> dict[str, Any]:
+    """The :class:`CarData` fields of a description, each validated here and nowhere else."""
+    body, wheels, steering, brakes, powertrain = (
+        file.section(k) for k in ('body', 'wheels', 'steering', 'brakes', 'powertrain'))
+    car = {
+        'name': file.name,
+        'mass': body.number('mass', high=1e5, **POSITIVE),
+        'sprung_mass': body.number('sprung_mass', high=1e5, **POSITIVE),
+        'yaw_inertia': body.number('yaw_inertia', high=1e6, **POSITIVE),
+        'lf': body.number('cg_to_front_axle', high=10.0, **POSITIVE),
+        'wheelbase': body.number('wheelbase', high=20.0, **POSITIVE),
+        'track_front': body.number('track_front', high=5.0, **POSITIVE),
+        'track_rear': body.number('track_rear', high=5.0, **POSITIVE),
+        'cg_height': body.number('cg_height', high=5.0, **POSITIVE),
+        'roll_centre_height_front': body.number('roll_centre_height_front', -1.0, 3.0),
+        'roll_centre_height_rear': body.number('roll_centre_height_rear', -1.0, 3.0),
+        'roll_stiffness_front': body.number('roll_stiffness_front', high=1e7, **POSITIVE),
+        'roll_stiffness_rear': body.number('roll_stiffness_rear', high=1e7, **POSITIVE),
+        'wheel_radius': wheels.number('radius', high=2.0, **POSITIVE),
+        'wheel_inertia': wheels.number('inertia', high=100.0, **POSITIVE),
+        'steering_ratio': steering.number('ratio', high=100.0, **POSITIVE),
+        'brake_gain_front': brakes.number('gain_front', high=1e-1, **POSITIVE),
+        'brake_gain_rear': brakes.number('gain_rear', high=1e-1, **POSITIVE),
+        'driven_axle': powertrain.text('driven_axle', tuple(FRONT_DRIVE_SHARE)),
+        'overall_ratio': powertrain.number('overall_ratio', 0.1, 50.0),
+        'driveline_efficiency': powertrain.number('efficiency', 0.1, 1.0),
+    }
+    if car['lf'] >= car['wheelbase']:
+        raise ConfigError(f'{file.where} body.cg_to_front_axle {car["lf"]} must be below '
+                          f'body.wheelbase {car["wheelbase"]}')
+    if car['sprung_mass'] > car['mass']:
+        raise ConfigError(f'{file.where} body.sprung_mass {car["sprung_mass"]} exceeds '
+                          f'body.mass {car["mass"]}')
+    return car
 
 
 def load_vehicle(name_or_path: str | Path) -> VehicleParams:
-    """Load and validate a vehicle file; a bad field is refused with its name and value."""
-    path = vehicle_path(name_or_path)
-    data = load_yaml(path)
-    top = Fields(data, f'{path.name}:')
-    name = top.text('name')
-    body, wheels, steering, brakes, esc = (
-        top.sub(k) for k in ('body', 'wheels', 'steering', 'brakes', 'esc'))
-    powertrain = top.sub('powertrain')   # the plant reads the rest of this section
-    top.raw('tire')                      # plant only
-    limits = _sensor_limits(top.sub('sensors'))
-    top.finish()
-    pos = {'low': 0.0, 'strict_low': True}
+    """The ESC's calibration of a car (name, car folder or ``esc.yaml`` path); a bad field
+    is refused with its name and value."""
+    file = VehicleFile(name_or_path, ESC_CALIBRATION)
+    car = read_car(file)
+    priors = file.section('tire_priors')
     params = VehicleParams(
-        name=name,
-        mass=body.number('mass', high=1e5, **pos),
-        sprung_mass=body.number('sprung_mass', high=1e5, **pos),
-        yaw_inertia=body.number('yaw_inertia', high=1e6, **pos),
-        roll_inertia=body.number('roll_inertia', high=1e6, **pos),
-        lf=body.number('cg_to_front_axle', high=10.0, **pos),
-        wheelbase=body.number('wheelbase', high=20.0, **pos),
-        track_front=body.number('track_front', high=5.0, **pos),
-        track_rear=body.number('track_rear', high=5.0, **pos),
-        cg_height=body.number('cg_height', high=5.0, **pos),
-        roll_centre_height_front=body.number('roll_centre_height_front', -1.0, 3.0),
-        roll_centre_height_rear=body.number('roll_centre_height_rear', -1.0, 3.0),
-        roll_stiffness_front=body.number('roll_stiffness_front', high=1e7, **pos),
-        roll_stiffness_rear=body.number('roll_stiffness_rear', high=1e7, **pos),
-        roll_damping_front=body.number('roll_damping_front', 0.0, 1e6),
-        roll_damping_rear=body.number('roll_damping_rear', 0.0, 1e6),
-        drag_area=body.number('drag_area', 0.0, 50.0),
-        air_density=body.number('air_density', 0.0, 2.0),
-        rolling_resistance=body.number('rolling_resistance', 0.0, 0.2),
-        wheel_radius=wheels.number('radius', high=2.0, **pos),
-        wheel_inertia=wheels.number('inertia', high=100.0, **pos),
-        steering_ratio=steering.number('ratio', high=100.0, **pos),
-        brake_gain_front=brakes.number('gain_front', high=1e-1, **pos),
-        brake_gain_rear=brakes.number('gain_rear', high=1e-1, **pos),
-        brake_time_constant=brakes.number('time_constant', high=1.0, **pos),
-        brake_build_rate=brakes.number('build_rate', high=1e10, **pos),
-        brake_release_rate=brakes.number('release_rate', high=1e10, **pos),
-        brake_max_pressure=brakes.number('max_pressure', high=1e9, **pos),
-        driven_axle=powertrain.text('driven_axle', ('front', 'rear', 'all')),
-        overall_ratio=powertrain.number('overall_ratio', 0.1, 50.0),
-        driveline_efficiency=powertrain.number('efficiency', 0.1, 1.0),
-        cornering_stiffness_front=esc.number('cornering_stiffness_front', high=1e7, **pos),
-        cornering_stiffness_rear=esc.number('cornering_stiffness_rear', high=1e7, **pos),
-        longitudinal_stiffness=esc.number('longitudinal_stiffness', high=1e7, **pos),
-        relaxation_length=esc.number('relaxation_length', high=5.0, **pos),
-        mu_prior=esc.number('mu_prior', 0.05, 1.5),
-        sensor_limits=limits,
-        raw=data,
-    )
-    for section in (body, wheels, steering, brakes, esc):
-        section.finish()
-    if params.lf >= params.wheelbase:
-        raise ConfigError(f'{path.name}: body.cg_to_front_axle {params.lf} must be below '
-                          f'body.wheelbase {params.wheelbase}')
-    if params.sprung_mass > params.mass:
-        raise ConfigError(f'{path.name}: body.sprung_mass {params.sprung_mass} exceeds '
-                          f'body.mass {params.mass}')
+        **car,
+        cornering_stiffness_front=priors.number('cornering_stiffness_front', high=1e7, **POSITIVE),
+        cornering_stiffness_rear=priors.number('cornering_stiffness_rear', high=1e7, **POSITIVE),
+        longitudinal_stiffness=priors.number('longitudinal_stiffness', high=1e7, **POSITIVE),
+        relaxation_length=priors.number('relaxation_length', high=5.0, **POSITIVE),
+        mu_prior=priors.number('mu_prior', 0.05, 1.5),
+        sensor_limits=_sensor_limits(file.section('sensors')))
+    file.finish()
     return params

@@ -1,5 +1,5 @@
 # Parameters of the tire_identifier node and of TireIdentifier (descriptions and ranges:
-# esc_estimators/tire_identifier.py, IdentifierConfig). Priors come from the vehicle file.
+# esc_estimators/tire_identifier.py, IdentifierConfig). Priors: tire_priors of the car's esc.yaml.
 tire_identifier:
   ros__parameters:
     vehicle: d_class_sedan

@@ -26,7 +26,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from esc_evaluation import fmvss126 as f  # noqa: E402
-from esc_evaluation.runs import RunData, execute, load, vehicle_argument  # noqa: E402
+from esc_evaluation.runs import RunData, execute, load, vehicle_names  # noqa: E402
 from esc_plant_sim.scenario import load_scenario  # noqa: E402
 from esc_supervisor.supervisor import VARIANTS  # noqa: E402
 
@@ -71,18 +71,22 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument('--variant', default='proposed', choices=(*VARIANTS, 'none'),
                         help="ESC variant, or 'none'")
     parser.add_argument('--offline', action='store_true', help='no ROS graph (faster)')
-    parser.add_argument('--vehicle', help="vehicle name or YAML path (default: the scenarios' "
-                                          'd_class_sedan)')
+    parser.add_argument('--vehicle', help="car name or folder of the ESC and the plant (default: "
+                                          "the scenarios' d_class_sedan)")
+    parser.add_argument('--plant-vehicle', help='car name, folder or plant.yaml path of the plant '
+                                                'only (model mismatch; default: --vehicle)')
     parser.add_argument('--amplitudes', type=float, nargs='+',
                         help='run only these amplitudes (deg) instead of the series')
     parser.add_argument('--out', help='report directory (default results/fmvss126_<variant>'
-                                      '[_<vehicle>])')
+                                      '[_<vehicle>][_plant_<plant vehicle>])')
     parser.add_argument('--bags', help='bag directory (default bags/fmvss126_<variant>_<time>)')
     parser.add_argument('--domain-id', type=int, default=int(os.environ.get('ROS_DOMAIN_ID', '0')))
     args = parser.parse_args(argv)
     variant = None if args.variant == 'none' else args.variant
-    vehicle = vehicle_argument(parser, args.vehicle or load_scenario(SWD).vehicle)
-    label = args.variant + (f'_{vehicle.name}' if args.vehicle else '')
+    esc_car, plant_car = vehicle_names(parser, args.vehicle, args.plant_vehicle,
+                                       load_scenario(SWD).vehicle)
+    label = (args.variant + (f'_{esc_car}' if args.vehicle else '')
+             + (f'_plant_{plant_car}' if args.plant_vehicle else ''))
     stamp = datetime.now(UTC).strftime('%Y%m%dT%H%M%S')
     bags = Path(args.bags or f'bags/fmvss126_{label}_{stamp}')
     out = Path(args.out or f'results/fmvss126_{label}')
@@ -96,7 +100,8 @@ def main(argv: list[str] | None = None) -> int:
     for direction in ('left', 'right'):
         progress(f'slowly increasing steer, {direction}')
         run = load(execute(SIS, variant, {'driver.steering.direction': direction},
-                           bags / f'sis_{direction}', bus, args.domain_id, args.vehicle))
+                           bags / f'sis_{direction}', bus, args.domain_id, args.vehicle,
+                           args.plant_vehicle))
         angles.append(math.degrees(f.characteristic_angle(
             run.sensors['steering_wheel_angle'], corrected_ay(run), 50.0)))
     a_deg = round(float(np.mean(angles)), 1)
@@ -111,7 +116,7 @@ def main(argv: list[str] | None = None) -> int:
             run = load(execute(SWD, variant, {'driver.steering.amplitude_deg': amp,
                                               'driver.steering.direction': direction},
                                bags / f'swd_{direction}_{amp:.1f}', bus, args.domain_id,
-                               args.vehicle))
+                               args.vehicle, args.plant_vehicle))
             result = f.evaluate_sine_with_dwell(run.time, run.sensors['steering_wheel_angle'],
                                                 run.sensors['yaw_rate'], corrected_ay(run),
                                                 amp, a_deg, steer_start)
@@ -124,11 +129,14 @@ def main(argv: list[str] | None = None) -> int:
                                    - f.DISPLACEMENT_MIN) if required else None,
     }
     passed = all(r['passed'] for r in results)
-    report = {'variant': args.variant, 'vehicle': vehicle.name, 'mode': 'bus' if bus else 'offline',
+    report = {'variant': args.variant, 'vehicle': esc_car,
+              **({'plant_vehicle': plant_car} if args.plant_vehicle else {}),
+              'mode': 'bus' if bus else 'offline',
               'A_deg': a_deg, 'A_runs_deg': angles, 'amplitudes_deg': amplitudes,
               'passed': passed, 'margins': margins, 'runs': results, 'bags': str(bags)}
     (out / 'report.json').write_text(json.dumps(report, indent=2) + '\n')
-    title = (f'FMVSS 126 sine with dwell, {vehicle.name}, ESC {args.variant}: '
+    plant = f' (plant: {plant_car})' if args.plant_vehicle else ''
+    title = (f'FMVSS 126 sine with dwell, {esc_car}{plant}, ESC {args.variant}: '
              f'{"PASS" if passed else "FAIL"}')
     plot(results, a_deg, out / 'swd_criteria.png', title)
     lines = [f'# {title}', '', f'A = {a_deg} deg (SIS left/right: '

@@ -21,7 +21,8 @@ matplotlib.use('Agg')
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from esc_evaluation.runs import RunData, execute, load, run_metrics, vehicle_argument  # noqa: E402
+from esc_evaluation.runs import RunData, execute, load, run_metrics, vehicle_names  # noqa: E402
+from esc_plant_sim.scenario import load_scenario  # noqa: E402
 
 HIGH, LOW = 'paper_high_mu_turn_brake', 'paper_low_mu_slalom_brake'
 RUNS = {HIGH: [None, 'conventional', 'proposed', 'lag_only', 'betad_only', 'rule_based'],
@@ -124,13 +125,19 @@ def markdown(m: dict, checked: list[dict]) -> str:
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument('--offline', action='store_true', help='no ROS graph (faster)')
-    parser.add_argument('--vehicle', help="vehicle name or YAML path (default: the paper "
-                                          "scenarios' d_class_sedan)")
-    parser.add_argument('--out', help='report directory (default results/paper[_<vehicle>])')
+    parser.add_argument('--vehicle', help="car name or folder of the ESC and the plant (default: "
+                                          "the paper scenarios' d_class_sedan)")
+    parser.add_argument('--plant-vehicle', help='car name, folder or plant.yaml path of the plant '
+                                                'only (model mismatch; default: --vehicle)')
+    parser.add_argument('--out', help='report directory (default results/paper[_<vehicle>]'
+                                      '[_plant_<plant vehicle>])')
     parser.add_argument('--bags', help='bag directory (default bags/paper_<UTC time>)')
     parser.add_argument('--domain-id', type=int, default=int(os.environ.get('ROS_DOMAIN_ID', '0')))
     args = parser.parse_args(argv)
-    label = f'paper_{vehicle_argument(parser, args.vehicle).name}' if args.vehicle else 'paper'
+    esc_car, plant_car = vehicle_names(parser, args.vehicle, args.plant_vehicle,
+                                       load_scenario(HIGH).vehicle)
+    label = ('paper' + (f'_{esc_car}' if args.vehicle else '')
+             + (f'_plant_{plant_car}' if args.plant_vehicle else ''))
     stamp = datetime.now(UTC).strftime('%Y%m%dT%H%M%S')
     bags = Path(args.bags or f'bags/{label}_{stamp}')
     out = Path(args.out or f'results/{label}')
@@ -147,7 +154,7 @@ def main(argv: list[str] | None = None) -> int:
             print(f'[reproduce_paper] {k}/{total} {name} ({"offline" if args.offline else "bus"})',
                   file=sys.stderr, flush=True)
             bag = execute(scenario, variant, {}, bags / name, not args.offline, args.domain_id,
-                          args.vehicle)
+                          args.vehicle, args.plant_vehicle)
             runs[scenario][variant] = load(bag)
             metrics[scenario][variant or 'none'] = run_metrics(runs[scenario][variant])
     plot(runs[HIGH], RUNS[HIGH][:3] + ['rule_based'], out / 'fig6a_high_mu.png',

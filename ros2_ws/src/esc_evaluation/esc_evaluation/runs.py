@@ -10,8 +10,9 @@ import numpy as np
 from esc_bringup.run_stack import run_once
 from esc_common import metrics, topics
 from esc_common.validation import ConfigError
-from esc_common.vehicle import VehicleParams, load_vehicle
+from esc_common.vehicle import load_vehicle
 from esc_pipeline.closed_loop import run_closed_loop
+from esc_plant_sim.plant_model import load_plant_vehicle
 from esc_ros.bag_analysis import bag_series
 from esc_ros.conversions import brakes_to_msg, command_to_msgs, state_to_msg, tires_to_msg
 from esc_ros.offline_bag import write_recording
@@ -20,19 +21,26 @@ ESC_TOPICS = (topics.VEHICLE_STATE, topics.TIRE_PARAMETERS, topics.YAW_MOMENT,
               topics.SUPERVISOR_DEBUG, topics.BRAKE_COMMAND)
 
 
-def vehicle_argument(parser: argparse.ArgumentParser, name: str) -> VehicleParams:
-    """The --vehicle of a command, loaded before any run; a bad one ends the command
-    with the loader's message (which file, which field, the known names)."""
+def vehicle_names(parser: argparse.ArgumentParser, vehicle: str | None,
+                  plant_vehicle: str | None, default: str) -> tuple[str, str]:
+    """The ESC's and the plant's car names of a command's --vehicle (both; else
+    ``default``) and --plant-vehicle (the plant only), both files loaded before any run;
+    a bad one ends the command with the loader's message (file, field, known names)."""
     try:
-        return load_vehicle(name)
+        esc = load_vehicle(vehicle or default)
+        plant = load_plant_vehicle(plant_vehicle or vehicle or default)
     except (ConfigError, FileNotFoundError) as err:
         parser.error(str(err))
+    return esc.name, plant.name
 
 
 def write_offline_bag(scenario: str, variant: str | None, overrides: dict, path: Path,
-                      vehicle: str | None = None) -> Path:
-    """Offline closed loop written as a bag with the bus's topics and message bytes."""
-    run = run_closed_loop(scenario, variant, vehicle, scenario_overrides=overrides)
+                      vehicle: str | None = None, plant_vehicle: str | None = None) -> Path:
+    """Offline closed loop written as a bag with the bus's topics and message bytes;
+    ``vehicle`` and ``plant_vehicle`` as in ``run_closed_loop``."""
+    run = run_closed_loop(scenario, variant, vehicle, scenario_overrides=overrides,
+                          plant_vehicle=plant_vehicle)
+    car = vehicle or run.recording.scenario.vehicle
     # by step: a sample whose counter the ESC rejected has no outputs, as on the bus
     outputs = {int(o.state.step): o for o in run.outputs}
     following = dict(zip(outputs, list(outputs.values())[1:], strict=False))
@@ -53,20 +61,21 @@ def write_offline_bag(scenario: str, variant: str | None, overrides: dict, path:
                            extra=esc_messages,
                            custom_data={'recorder': 'esc_evaluation offline',
                                         'scenario': scenario, 'variant': str(variant),
-                                        'vehicle': vehicle or run.recording.scenario.vehicle})
+                                        'vehicle': car, 'plant_vehicle': plant_vehicle or car})
 
 
 def execute(scenario: str, variant: str | None, overrides: dict, path: Path, bus: bool,
-            domain: int, vehicle: str | None = None) -> Path:
+            domain: int, vehicle: str | None = None, plant_vehicle: str | None = None) -> Path:
     """Run and record; ``variant`` None is the car without any ESC node; ``vehicle``
-    None is the scenario's."""
+    None is the scenario's car, for the ESC and the plant; ``plant_vehicle`` gives the
+    plant another car (model mismatch)."""
     if bus:
         code, summary = run_once(scenario, variant or 'none', 'lockstep', path, domain, overrides,
-                                 vehicle=vehicle)
+                                 vehicle=vehicle, plant_vehicle=plant_vehicle)
         if code != 0:
             raise RuntimeError(f'{scenario} / {variant}: bus run failed: {summary}')
         return path
-    return write_offline_bag(scenario, variant, overrides, path, vehicle)
+    return write_offline_bag(scenario, variant, overrides, path, vehicle, plant_vehicle)
 
 
 @dataclass

@@ -5,12 +5,13 @@
 import argparse
 from dataclasses import dataclass, field
 import json
+from pathlib import Path
 import sys
-from typing import Any
 
 import numpy as np
 
 from esc_common import metrics
+from esc_common.vehicle import VehicleParams
 from esc_pipeline.pipeline import EscPipeline, PipelineOutput, plant_target
 from esc_plant_sim.offline import Recording, make_plant, run
 from esc_supervisor.supervisor import VARIANTS
@@ -26,14 +27,18 @@ class ClosedLoopRun:
 
 
 def run_closed_loop(scenario: str, variant: str | None = 'proposed', vehicle: str | None = None,
-                    esc_vehicle: Any = None, overrides: dict | None = None,
-                    scenario_overrides: dict | None = None) -> ClosedLoopRun:
-    """Run ``scenario`` with the ESC ``variant`` (None: no ESC at all). ``esc_vehicle``
-    lets the ESC use other vehicle parameters than the plant (mismatch studies)."""
-    plant = make_plant(scenario, vehicle, overrides=scenario_overrides)
+                    esc_vehicle: str | Path | VehicleParams | None = None,
+                    overrides: dict | None = None, scenario_overrides: dict | None = None,
+                    plant_vehicle: str | Path | None = None) -> ClosedLoopRun:
+    """Run ``scenario`` with the ESC ``variant`` (None: no ESC at all). ``vehicle`` (car
+    name or folder; None: the scenario's) gives the plant its plant.yaml and the ESC its
+    esc.yaml; for model-mismatch studies ``plant_vehicle`` gives the plant another car
+    (name, folder or plant.yaml path), ``esc_vehicle`` the ESC another calibration."""
+    plant = make_plant(scenario, plant_vehicle or vehicle, overrides=scenario_overrides)
     if variant is None:
         return ClosedLoopRun(run(plant))
-    pipeline = EscPipeline.from_config(esc_vehicle or plant.model.vehicle, variant, overrides)
+    calibration = esc_vehicle or vehicle or plant.scenario.vehicle
+    pipeline = EscPipeline.from_config(calibration, variant, overrides)
     outputs: list[PipelineOutput] = []
 
     def controller(sample):
@@ -62,11 +67,16 @@ def summarize(result: ClosedLoopRun) -> dict:
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument('scenario')
+    parser.add_argument('--vehicle', help="car name or folder of the ESC and the plant "
+                                          "(default: the scenario's car)")
+    parser.add_argument('--plant-vehicle', help='car name, folder or plant.yaml path of the plant '
+                                                'only (model mismatch; default: --vehicle)')
     parser.add_argument('--variant', default='proposed', choices=(*VARIANTS, 'none'),
                         help="ESC variant, or 'none'")
     args = parser.parse_args(argv)
     try:
-        result = run_closed_loop(args.scenario, None if args.variant == 'none' else args.variant)
+        result = run_closed_loop(args.scenario, None if args.variant == 'none' else args.variant,
+                                 args.vehicle, plant_vehicle=args.plant_vehicle)
     except ValueError as err:          # a bad scenario or config: the loader says which
         print(f'closed_loop: {err}', file=sys.stderr)
         return 2

@@ -15,7 +15,9 @@ a node ignores it; a brake command in the safe state is "no command" for the pla
 then applies the true master-cylinder pressure.
 """
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any
+import warnings
 
 import numpy as np
 
@@ -29,7 +31,7 @@ from esc_common.signals import (
     YawMoment,
 )
 from esc_common.step_gate import StepGate
-from esc_common.vehicle import VehicleParams, load_vehicle
+from esc_common.vehicle import CarData, VehicleParams, load_vehicle
 from esc_coordinator.coordinator import Coordinator, CoordinatorConfig
 from esc_estimators.state_estimator import EstimatorConfig, VehicleStateEstimator
 from esc_estimators.tire_identifier import IdentifierConfig, TireIdentifier
@@ -57,15 +59,21 @@ class EscPipeline:
         self.gate = StepGate()
 
     @classmethod
-    def from_config(cls, vehicle: str | VehicleParams = 'd_class_sedan',
+    def from_config(cls, vehicle: str | Path | VehicleParams = 'd_class_sedan',
                     variant: str | None = None,
                     overrides: dict[str, dict[str, Any]] | None = None) -> 'EscPipeline':
-        """Pipeline with the packages' config files; ``overrides`` per block, e.g.
+        """Pipeline with the packages' config files and the ESC's calibration ``vehicle``
+        (car name, car folder, esc.yaml path or loaded); ``overrides`` per block, e.g.
         {'supervisor': {'weight_exponent': 9.0}}."""
         overrides = overrides or {}
         sup = dict(overrides.get('supervisor', {}))
         if variant is not None:
             sup['variant'] = variant
+        if isinstance(vehicle, CarData) and not isinstance(vehicle, VehicleParams):
+            warnings.warn('EscPipeline.from_config(<plant physics>) loads the esc.yaml of the car '
+                          'of that name; pass the name or load_vehicle(...) (this goes in 0.3)',
+                          DeprecationWarning, stacklevel=2)
+            vehicle = vehicle.name
         v = vehicle if isinstance(vehicle, VehicleParams) else load_vehicle(vehicle)
         return cls(
             v,

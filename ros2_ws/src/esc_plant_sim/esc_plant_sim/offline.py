@@ -15,10 +15,9 @@ from pathlib import Path
 import numpy as np
 
 from esc_common.signals import MasterRelative, SensorSample, TruthSample
-from esc_common.vehicle import load_vehicle
 from esc_plant_sim.faults import Fault
 from esc_plant_sim.plant import Plant
-from esc_plant_sim.plant_model import build_plant_model
+from esc_plant_sim.plant_model import build_plant_model, load_plant_vehicle
 from esc_plant_sim.scenario import Scenario, load_scenario
 from esc_plant_sim.sensors import SensorNoise
 
@@ -49,11 +48,12 @@ def _stack(samples: list, cls) -> dict[str, np.ndarray]:
 def make_plant(scenario: str | Path | Scenario, vehicle: str | Path | None = None,
                rate_hz: float = 1000.0, noise: SensorNoise | None = None,
                overrides: dict | None = None, faults: Sequence[Fault] = ()) -> Plant:
-    """Plant for a scenario (name, path or object); the vehicle defaults to the scenario's;
-    ``faults`` are added to the scenario's."""
+    """Plant for a scenario (name, path or object); ``vehicle`` (car name, car folder or
+    ``plant.yaml`` path) defaults to the scenario's car; ``faults`` are added to the
+    scenario's."""
     if not isinstance(scenario, Scenario):
         scenario = load_scenario(scenario, overrides)
-    model = build_plant_model(load_vehicle(vehicle or scenario.vehicle))
+    model = build_plant_model(load_plant_vehicle(vehicle or scenario.vehicle))
     return Plant(model, scenario, rate_hz=rate_hz, noise=noise, faults=faults)
 
 

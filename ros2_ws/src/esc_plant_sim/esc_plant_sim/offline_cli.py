@@ -47,7 +47,8 @@ def parse_overrides(items: list[str]) -> dict:
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument('scenario', help='scenario name or YAML path')
-    parser.add_argument('--vehicle', help="vehicle name or YAML path (default: the scenario's)")
+    parser.add_argument('--vehicle', help="car name, car folder or plant.yaml path "
+                                          "(default: the scenario's car)")
     parser.add_argument('--set', action='append', default=[], metavar='KEY=VALUE',
                         help='override a scenario field, e.g. driver.steering.amplitude_deg=180')
     parser.add_argument('--rate', type=float, default=1000.0, help='integration rate, Hz')

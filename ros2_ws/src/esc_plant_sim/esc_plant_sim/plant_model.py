@@ -1,10 +1,16 @@
-"""Packs a vehicle file into the flat parameter arrays of ``vehicle_dynamics``."""
+"""The plant's physics of a car (its ``plant.yaml``) and their packing into the flat
+parameter arrays of ``vehicle_dynamics``.
+
+The fields the ESC's calibration holds as well (``CarData``) are read by
+``esc_common.vehicle.read_car``; this module reads only what the plant alone needs.
+"""
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 
 from esc_common.validation import ConfigError, Fields
-from esc_common.vehicle import VehicleParams
+from esc_common.vehicle import PLANT_PHYSICS, POSITIVE, CarData, VehicleFile, read_car
 from esc_plant_sim import vehicle_dynamics as vd
 from esc_plant_sim.magic_formula import nominal_friction
 
@@ -13,33 +19,96 @@ LOAD_TRANSFER_TIME_CONSTANT = 0.01
 
 
 @dataclass(frozen=True)
+class MagicFormulaTire:
+    """Magic Formula 1987 tire [BNP]: coefficient sets for F_z in kN, slip angle in deg,
+    slip ratio in %, forces in N; the load at which road mu is the peak force per load."""
+
+    lateral: tuple[float, ...]          # a0..a8
+    longitudinal: tuple[float, ...]     # b0..b8
+    nominal_load: float                 # N
+    relaxation_length_lateral: float    # m
+    relaxation_length_longitudinal: float  # m
+
+
+@dataclass(frozen=True)
+class PlantVehicle(CarData):
+    """The car as the plant simulates it: the shared car data plus roll, drag, brake
+    hydraulics, engine and tire (SI)."""
+
+    roll_inertia: float
+    roll_damping_front: float
+    roll_damping_rear: float
+    drag_area: float
+    air_density: float
+    rolling_resistance: float
+    brake_time_constant: float
+    brake_build_rate: float
+    brake_release_rate: float
+    brake_max_pressure: float
+    engine_max_torque: float            # N m at the crankshaft
+    engine_drag_torque: float           # N m, engine braking at zero speed
+    engine_drag_torque_per_speed: float  # N m s/rad
+    idle_speed: float                   # rad/s; below it the clutch is open
+    tire: MagicFormulaTire
+
+
+@dataclass(frozen=True)
 class PlantModel:
     """Everything the equations of motion need: ``params``, MF coefficient sets."""
 
-    vehicle: VehicleParams
+    vehicle: PlantVehicle
     params: np.ndarray          # N_PARAM
     lateral: np.ndarray         # a0..a8
     longitudinal: np.ndarray    # b0..b8
     nominal_load: float
 
 
-def build_plant_model(vehicle: VehicleParams) -> PlantModel:
-    """Validate the plant-only sections (powertrain, tire) and pack all parameters."""
-    where = f'{vehicle.name}.yaml:'
-    pt = Fields(vehicle.raw.get('powertrain'), f'{where} powertrain')
-    tire = Fields(vehicle.raw.get('tire'), f'{where} tire')
-    axle = pt.text('driven_axle', ('front', 'rear', 'all'))
+def _tire(tire: Fields, where: str) -> MagicFormulaTire:
     tire.text('model', ('magic_formula_1987',))
-    lateral = np.array(tire.numbers('lateral', length=9))
-    longitudinal = np.array(tire.numbers('longitudinal', length=9))
     nominal = tire.number('nominal_load', 100.0, 1e5)
-    for name, coef in (('lateral', lateral), ('longitudinal', longitudinal)):
+    sets = {name: tuple(tire.numbers(name, length=9)) for name in ('lateral', 'longitudinal')}
+    for name, coef in sets.items():
         if coef[0] <= 1.0 or coef[0] >= 2.0:
             raise ConfigError(f'{where} tire.{name}[0] (shape factor C) {coef[0]} must be in (1, 2)')
         if nominal_friction(coef, nominal) <= 0.0:
             raise ConfigError(f'{where} tire.{name}: peak force at nominal_load {nominal} N is not positive')
-    p = np.zeros(vd.N_PARAM)
-    v = vehicle
+    return MagicFormulaTire(
+        **sets, nominal_load=nominal,
+        relaxation_length_lateral=tire.number('relaxation_length_lateral', 0.01, 5.0),
+        relaxation_length_longitudinal=tire.number('relaxation_length_longitudinal', 0.01, 5.0))
+
+
+def load_plant_vehicle(name_or_path: str | Path) -> PlantVehicle:
+    """The physics of a car (name, car folder or ``plant.yaml`` path); a bad field is
+    refused with its name and value."""
+    file = VehicleFile(name_or_path, PLANT_PHYSICS)
+    car = read_car(file)
+    body, brakes, pt = (file.section(k) for k in ('body', 'brakes', 'powertrain'))
+    vehicle = PlantVehicle(
+        **car,
+        roll_inertia=body.number('roll_inertia', high=1e6, **POSITIVE),
+        roll_damping_front=body.number('roll_damping_front', 0.0, 1e6),
+        roll_damping_rear=body.number('roll_damping_rear', 0.0, 1e6),
+        drag_area=body.number('drag_area', 0.0, 50.0),
+        air_density=body.number('air_density', 0.0, 2.0),
+        rolling_resistance=body.number('rolling_resistance', 0.0, 0.2),
+        brake_time_constant=brakes.number('time_constant', high=1.0, **POSITIVE),
+        brake_build_rate=brakes.number('build_rate', high=1e10, **POSITIVE),
+        brake_release_rate=brakes.number('release_rate', high=1e10, **POSITIVE),
+        brake_max_pressure=brakes.number('max_pressure', high=1e9, **POSITIVE),
+        engine_max_torque=pt.number('max_torque', 0.0, 5000.0),
+        engine_drag_torque=pt.number('drag_torque', 0.0, 500.0),
+        engine_drag_torque_per_speed=pt.number('drag_torque_per_speed', 0.0, 10.0),
+        idle_speed=pt.number('idle_speed', 1.0, 500.0),
+        tire=_tire(file.section('tire'), file.where))
+    file.finish()
+    return vehicle
+
+
+def build_plant_model(vehicle: PlantVehicle) -> PlantModel:
+    """Pack a car's physics into the parameter vector of ``vehicle_dynamics``."""
+    v, tire = vehicle, vehicle.tire
+    lateral, longitudinal = np.array(tire.lateral), np.array(tire.longitudinal)
     values = {
         vd.P_M: v.mass, vd.P_MS: v.sprung_mass, vd.P_IZ: v.yaw_inertia, vd.P_IXX: v.roll_inertia,
         vd.P_LF: v.lf, vd.P_LR: v.lr, vd.P_TF: v.half_track_front, vd.P_TR: v.half_track_rear,
@@ -51,21 +120,20 @@ def build_plant_model(vehicle: VehicleParams) -> PlantModel:
         vd.P_KBF: v.brake_gain_front, vd.P_KBR: v.brake_gain_rear,
         vd.P_BR_TAU: v.brake_time_constant, vd.P_BR_BUILD: v.brake_build_rate,
         vd.P_BR_RELEASE: v.brake_release_rate, vd.P_BR_MAX: v.brake_max_pressure,
-        vd.P_PT_FRONT: {'front': 1.0, 'rear': 0.0, 'all': 0.5}[axle],
-        vd.P_PT_RATIO: pt.number('overall_ratio', 0.1, 50.0),
-        vd.P_PT_EFF: pt.number('efficiency', 0.1, 1.0),
-        vd.P_PT_TMAX: pt.number('max_torque', 0.0, 5000.0),
-        vd.P_PT_DRAG0: pt.number('drag_torque', 0.0, 500.0),
-        vd.P_PT_DRAG1: pt.number('drag_torque_per_speed', 0.0, 10.0),
-        vd.P_PT_IDLE: pt.number('idle_speed', 1.0, 500.0),
-        vd.P_SIGMA_Y: tire.number('relaxation_length_lateral', 0.01, 5.0),
-        vd.P_SIGMA_X: tire.number('relaxation_length_longitudinal', 0.01, 5.0),
-        vd.P_MU_NOM_Y: nominal_friction(lateral, nominal),
-        vd.P_MU_NOM_X: nominal_friction(longitudinal, nominal),
+        vd.P_PT_FRONT: v.front_drive_share,
+        vd.P_PT_RATIO: v.overall_ratio,
+        vd.P_PT_EFF: v.driveline_efficiency,
+        vd.P_PT_TMAX: v.engine_max_torque,
+        vd.P_PT_DRAG0: v.engine_drag_torque,
+        vd.P_PT_DRAG1: v.engine_drag_torque_per_speed,
+        vd.P_PT_IDLE: v.idle_speed,
+        vd.P_SIGMA_Y: tire.relaxation_length_lateral,
+        vd.P_SIGMA_X: tire.relaxation_length_longitudinal,
+        vd.P_MU_NOM_Y: nominal_friction(lateral, tire.nominal_load),
+        vd.P_MU_NOM_X: nominal_friction(longitudinal, tire.nominal_load),
         vd.P_LT_TAU: LOAD_TRANSFER_TIME_CONSTANT,
     }
-    pt.finish()
-    tire.finish()
+    p = np.zeros(vd.N_PARAM)
     for index, value in values.items():
         p[index] = value
-    return PlantModel(vehicle, p, lateral, longitudinal, nominal)
+    return PlantModel(vehicle, p, lateral, longitudinal, tire.nominal_load)

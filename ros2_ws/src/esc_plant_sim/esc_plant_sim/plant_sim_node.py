@@ -88,7 +88,8 @@ class PlantSimNode(Node):
         overrides = declare(self, 'scenario_overrides', '',
                             'YAML mapping of dotted scenario fields to values, e.g. '
                             '"{driver.steering.amplitude_deg: 180}"')
-        vehicle = declare(self, 'vehicle', '', "vehicle name or YAML path; '' = the scenario's")
+        vehicle = declare(self, 'vehicle', '', "the plant's car: name, car folder or plant.yaml "
+                          "path; '' = the scenario's car")
         self._declare_stepping()
         rate = declare(self, 'integration_rate_hz', 1000.0,
                        'fixed RK4 rate of the plant, a multiple of 50 Hz', 50.0, 20000.0)

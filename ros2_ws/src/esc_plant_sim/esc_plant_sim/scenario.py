@@ -14,7 +14,7 @@ from typing import Any
 import numpy as np
 
 from esc_common.validation import ConfigError, Fields, load_yaml
-from esc_common.vehicle import VehicleParams
+from esc_common.vehicle import CarData
 from esc_plant_sim import driver as drv
 from esc_plant_sim.faults import Fault, check_within, parse_faults
 
@@ -48,7 +48,7 @@ class Scenario:
     paper_reference: bool
     faults: tuple[Fault, ...] = ()    # what the ESC receives, over sim-time windows
 
-    def make_driver(self, vehicle: VehicleParams) -> drv.Driver:
+    def make_driver(self, vehicle: CarData) -> drv.Driver:
         """A new driver (closed-loop drivers hold state, so one per run)."""
         return _build_driver(Fields(self.spec, f'{self.name}: driver'), vehicle, self.initial_speed)
 
@@ -60,7 +60,7 @@ def scenario_dir() -> Path:
         share = Path(get_package_share_directory('esc_plant_sim')) / 'scenarios'
         if share.is_dir():
             return share
-    except (ImportError, LookupError, ValueError):
+    except (ImportError, LookupError, ValueError, OSError):   # OSError: no AMENT_PREFIX_PATH
         pass
     return Path(__file__).resolve().parents[1] / 'scenarios'
 
@@ -154,7 +154,7 @@ def _validate_driver(fields: Fields) -> None:
     _build_driver(fields, None, 20.0)
 
 
-def _build_driver(fields: Fields, vehicle: VehicleParams | None, initial_speed: float) -> drv.Driver:
+def _build_driver(fields: Fields, vehicle: CarData | None, initial_speed: float) -> drv.Driver:
     steer = fields.sub('steering')
     kind = steer.text('type', STEERING_TYPES)
     steering: drv.Steering
@@ -204,7 +204,7 @@ def _build_driver(fields: Fields, vehicle: VehicleParams | None, initial_speed: 
     return drv.Driver(steering, np.array(b_time), np.array(b_pressure) * BAR, control)
 
 
-def _build_path_follower(steer: Fields, vehicle: VehicleParams | None) -> drv.PathFollower:
+def _build_path_follower(steer: Fields, vehicle: CarData | None) -> drv.PathFollower:
     path_fields = steer.sub('path')
     kind = path_fields.text('kind', PATH_KINDS)
     if kind == 'iso3888_2':

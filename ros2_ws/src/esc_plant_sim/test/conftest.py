@@ -1,14 +1,13 @@
 import pytest
 
-from esc_common.vehicle import load_vehicle
-from esc_plant_sim.plant_model import build_plant_model
+from esc_plant_sim.plant_model import build_plant_model, load_plant_vehicle
 from esc_plant_sim.scenario import parse_scenario
 
 
 @pytest.fixture(scope='session', params=['d_class_sedan', 'mid_size_suv'])
 def model(request):
-    """Every shipped vehicle file: the physics must hold for each car, not one."""
-    return build_plant_model(load_vehicle(request.param))
+    """Every shipped car's plant.yaml: the physics must hold for each car, not one."""
+    return build_plant_model(load_plant_vehicle(request.param))
 
 
 def make_scenario(duration=6.0, speed_kmh=80.0, mu=0.85, steering=None, brake=None,

@@ -1,6 +1,8 @@
-# Mid-size SUV: a second car for the stack, to show that a vehicle is a file and
+# Mid-size SUV: a second car for the stack, to show that a vehicle is data and
 # that nothing in the ESC is fitted to the sedan. Heavier, higher C.G., longer
-# wheelbase, rear-wheel drive. SI units. Axes ISO 8855. Same layout as d_class_sedan.yaml.
+# wheelbase, rear-wheel drive. Same layout as d_class_sedan/.
+# The car's physics as the plant simulates it; no ESC block reads this file. What the
+# ESC believes of the car is esc.yaml beside it. SI units. Axes ISO 8855.
 #
 # Sources:
 #   [BNP] E. Bakker, L. Nyborg, H. B. Pacejka, "Tyre modelling for use in vehicle
@@ -11,6 +13,7 @@
 #         geometry in the range of the class's published specifications; yaw inertia
 #         from a radius of gyration of 0.46 x wheelbase; brake gains scaled with mass
 #         and wheel radius from the sedan.
+schema: plant_physics/1
 name: mid_size_suv
 body:
   mass: 2050.0               # kg, total [est]
@@ -61,28 +64,3 @@ tire:
   longitudinal: [1.65, -21.3, 1144.0, 49.6, 226.0, 0.069, -0.006, 0.056, 0.486]
   relaxation_length_lateral: 0.45       # m [P]
   relaxation_length_longitudinal: 0.20  # m [P]
-sensors:
-  # Plausibility limits of the ESC's sensor monitor: full scale of this car's production
-  # sensors and the physical bounds of the car (SI). A value outside, or changing faster,
-  # is not believed (esc_estimators/sensor_monitor.py).
-  steering_wheel_angle_max: 9.5      # rad, steering-wheel lock (1.5 turns) plus margin [est]
-  steering_rate_max: 30.0            # rad/s (1700 deg/s; a driver reaches about 1200) [est]
-  wheel_speed_max: 231.5           # rad/s (300 km/h at the rolling radius)
-  wheel_speed_min: -30.0             # rad/s (reversing at up to about 35 km/h) [est]
-  wheel_acceleration_max: 10000.0    # rad/s^2: (K_B p_max + R mu F_z) / I_w at lock-up, with margin
-  acceleration_max: 20.0             # m/s^2, accelerometer full scale (about 2 g) [est]
-  jerk_max: 400.0                    # m/s^3, accelerometer channels [est]
-  yaw_rate_max: 2.6                  # rad/s, gyro full scale (150 deg/s) [est]
-  yaw_acceleration_max: 20.0         # rad/s^2 [est]
-  pressure_max: 2.5e+7               # Pa, pressure sensor full scale (250 bar) [est]
-  pressure_rate_max: 5.0e+8          # Pa/s [est]
-  engine_torque_min: -200.0          # N m [est]
-  engine_torque_max: 550.0           # N m, above the engine's maximum [est]
-esc:
-  # What the ESC calibration knows about the car: priors of the tire identifier and the
-  # reference model's linear car. Round calibration values, not the plant's tire data.
-  cornering_stiffness_front: 120000.0   # N/rad, front axle (two tires) [est]
-  cornering_stiffness_rear: 110000.0    # N/rad, rear axle [est]
-  longitudinal_stiffness: 140000.0      # N per unit slip ratio, one tire [est]
-  relaxation_length: 0.5                # m, sigma of tau_lag = sigma / v_x (eq. 9) [est]
-  mu_prior: 1.0                         # road friction assumed before identification
