@@ -1,8 +1,8 @@
 """Data exchanged between the ESC blocks (mirrors of the esc_interfaces messages, no ROS).
 
 The cores take and return these; the nodes convert them to and from messages. Every
-one is built by keyword (``kw_only``), complete: a later stage that changes a field makes
-a new one with ``dataclasses.replace``.
+one is built once, complete, by keyword (frozen, ``kw_only``): a later stage that changes
+a field makes a new one with ``dataclasses.replace``.
 """
 from dataclasses import dataclass, field
 from enum import IntEnum, IntFlag
@@ -57,7 +57,7 @@ LATERAL_SIGNALS = BIT['ay'] | BIT['yaw_rate'] | BIT['steering_wheel_angle'] | su
     BIT[f'brake_pressure[{i}]'] for i in range(4))
 
 
-@dataclass(kw_only=True)
+@dataclass(frozen=True, kw_only=True)
 class StateEstimate:
     """VehicleState: estimated vehicle state (SI, ISO 8855, wheels FL FR RL RR)."""
 
@@ -87,7 +87,7 @@ class StateEstimate:
     brake_pressure: np.ndarray = field(default_factory=lambda: np.zeros(4))  # Pa, believed
 
 
-@dataclass(kw_only=True)
+@dataclass(frozen=True, kw_only=True)
 class TireEstimate:
     """TireParameters: axle cornering stiffness and road friction."""
 
@@ -114,7 +114,7 @@ class Saturation(IntEnum):
     LOW_SPEED = 4
 
 
-@dataclass(kw_only=True)
+@dataclass(frozen=True, kw_only=True)
 class YawMoment:
     """YawMomentCommand plus the supervisor's debug values."""
 
@@ -135,7 +135,7 @@ class YawMoment:
     tau: float = 0.0
 
 
-@dataclass(kw_only=True)
+@dataclass(frozen=True, kw_only=True)
 class BrakeTargets:
     """BrakeCommand: wheel pressure targets (Pa), driver + ESC after slip limiting."""
 
