@@ -13,7 +13,7 @@ believes). A second car is a second folder; nothing in code names a car.
 """
 from dataclasses import dataclass, replace
 from pathlib import Path
-from typing import Any
+from typing import Any, Self
 
 from esc_common.validation import ConfigError, Fields, load_yaml
 
@@ -128,7 +128,7 @@ class CarData:
         rear = 0.5 * self.mass * GRAVITY * self.lf / self.wheelbase
         return (front, front, rear, rear)
 
-    def scaled(self, mass: float = 1.0, yaw_inertia: float = 1.0, lf: float = 1.0):
+    def scaled(self, mass: float = 1.0, yaw_inertia: float = 1.0, lf: float = 1.0) -> Self:
         """A copy (same type) with mass, I_z and C.G. position scaled (model-mismatch
         studies)."""
         return replace(self, mass=self.mass * mass, sprung_mass=self.sprung_mass * mass,
@@ -176,6 +176,8 @@ def vehicle_path(name_or_path: str | Path, description: str = ESC_CALIBRATION) -
             known = sorted(p.parent.name for p in vehicle_dir().glob(f'*/{file}'))
             raise ConfigError(f'vehicle {str(name_or_path)!r} not found in {vehicle_dir()}; '
                               f'known: {known}')
+    if not folder.is_dir():
+        raise ConfigError(f'{folder}: no such car folder; give a car name, a car folder or a YAML file')
     if not (folder / file).is_file():
         raise ConfigError(f'{folder}: no {file}; a car folder holds {" and ".join(FILE_NAMES.values())}')
     return folder / file

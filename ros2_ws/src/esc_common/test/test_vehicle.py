@@ -121,3 +121,10 @@ def test_the_source_tree_serves_when_no_workspace_is_sourced(monkeypatch):
     assert vehicle_dir() == src / 'esc_common' / 'config' / 'vehicles'
     assert package_config_dir('esc_estimators') == src / 'esc_estimators' / 'config'
     assert load_vehicle('d_class_sedan').name == 'd_class_sedan'
+
+
+def test_a_car_folder_path_must_hold_the_description(tmp_path):
+    with pytest.raises(ConfigError, match='no such car folder'):
+        load_vehicle(tmp_path / 'no_car')
+    with pytest.raises(ConfigError, match='no esc.yaml; a car folder holds esc.yaml and plant.yaml'):
+        load_vehicle(tmp_path)
