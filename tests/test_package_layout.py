@@ -51,9 +51,10 @@ ROS_FILES = {
     'esc_plant_sim/esc_plant_sim/plant_sim_node.py',
     # launcher: waits for the node graph before a run
     'esc_bringup/esc_bringup/graph.py',
-    # bus tests: start real nodes and read their topics and bags
+    # bus tests: start real nodes (as processes or in-process) and read their topics and bags
     'esc_bringup/test/test_bus_plant.py',
     'esc_bringup/test/test_cli_errors.py',
+    'esc_bringup/test/test_message_version.py',
     'esc_plant_sim/test/test_plant_node.py',
 }
 

@@ -16,6 +16,8 @@
   <exec_depend>python3-scipy</exec_depend>
   <exec_depend>python3-osqp-pip</exec_depend>
   <test_depend>python3-pytest</test_depend>
+  <test_depend>esc_ros</test_depend>
+  <test_depend>python3-yaml</test_depend>
 
   <export>
     <build_type>ament_python</build_type>

@@ -9,7 +9,6 @@
 
   <exec_depend>rclpy</exec_depend>
   <exec_depend>rosgraph_msgs</exec_depend>
-  <exec_depend>diagnostic_msgs</exec_depend>
   <exec_depend>ament_index_python</exec_depend>
   <exec_depend>esc_common</exec_depend>
   <exec_depend>esc_ros</exec_depend>
@@ -19,6 +18,7 @@
   <exec_depend>python3-numba</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
   <test_depend>python3-pytest</test_depend>
+  <test_depend>diagnostic_msgs</test_depend>
   <test_depend>domain_coordinator</test_depend>
 
   <export>
