@@ -29,7 +29,7 @@ NOISY_IN_CI = {'paper_high_mu_turn_brake', 'paper_low_mu_slalom_brake', 'mu_step
 
 def flagged_steps(scenario: str, vehicle: str, noisy: bool) -> list[tuple[float, str]]:
     plant = make_plant(scenario, vehicle, noise=SensorNoise(NOISE, {}, 7) if noisy else None)
-    pipeline = EscPipeline.from_config(plant.model.vehicle, 'proposed')
+    pipeline = EscPipeline.from_config(vehicle, 'proposed')
     bad: list[tuple[float, str]] = []
 
     def controller(sample):

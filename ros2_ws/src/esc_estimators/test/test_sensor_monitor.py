@@ -20,7 +20,7 @@ CFG = load_config(EstimatorConfig, 'esc_estimators', 'estimator.yaml', 'estimato
 def closed_loop(scenario, corrupt=None):
     """Truth and pipeline outputs; ``corrupt(sample)`` changes only what the ESC sees."""
     plant = make_plant(scenario)
-    pipeline = EscPipeline.from_config(plant.model.vehicle, 'proposed')
+    pipeline = EscPipeline.from_config(plant.scenario.vehicle, 'proposed')
     truths, outs = [], []
     while True:
         sample, truth = plant.sample()

@@ -13,12 +13,9 @@ from esc_common.validation import ConfigError
 from esc_common.vehicle import load_vehicle
 from esc_pipeline.closed_loop import run_closed_loop
 from esc_plant_sim.plant_model import load_plant_vehicle
+from esc_ros.adapters import ESC_TOPICS, offline_messages
 from esc_ros.bag_analysis import bag_series
-from esc_ros.conversions import brakes_to_msg, command_to_msgs, state_to_msg, tires_to_msg
 from esc_ros.offline_bag import write_recording
-
-ESC_TOPICS = (topics.VEHICLE_STATE, topics.TIRE_PARAMETERS, topics.YAW_MOMENT,
-              topics.SUPERVISOR_DEBUG, topics.BRAKE_COMMAND)
 
 
 def vehicle_names(parser: argparse.ArgumentParser, vehicle: str | None,
@@ -42,23 +39,8 @@ def write_offline_bag(scenario: str, variant: str | None, overrides: dict, path:
                           plant_vehicle=plant_vehicle)
     car = vehicle or run.recording.scenario.vehicle
     # by step: a sample whose counter the ESC rejected has no outputs, as on the bus
-    outputs = {int(o.state.step): o for o in run.outputs}
-    following = dict(zip(outputs, list(outputs.values())[1:], strict=False))
-
-    def esc_messages(k: int, when) -> list:
-        out = outputs.get(k) if variant else None
-        if out is None:
-            return []
-        cmd, dbg = command_to_msgs(out.command, when, 0.0)
-        messages = [(topics.VEHICLE_STATE, state_to_msg(out.state, when)),
-                    (topics.YAW_MOMENT, cmd), (topics.SUPERVISOR_DEBUG, dbg),
-                    (topics.BRAKE_COMMAND, brakes_to_msg(out.brakes, when))]
-        if k in following:                    # what the identifier said at step k
-            messages.insert(1, (topics.TIRE_PARAMETERS,
-                                tires_to_msg(following[k].tires, when)))
-        return messages
     return write_recording(run.recording, path, extra_topics=ESC_TOPICS if variant else (),
-                           extra=esc_messages,
+                           extra=offline_messages(run.outputs),
                            custom_data={'recorder': 'esc_evaluation offline',
                                         'scenario': scenario, 'variant': str(variant),
                                         'vehicle': car, 'plant_vehicle': plant_vehicle or car})

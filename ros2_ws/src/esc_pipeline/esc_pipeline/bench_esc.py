@@ -14,9 +14,11 @@ import osqp
 from scipy import sparse
 
 from esc_common.reports import emit_json, machine
+from esc_common.vehicle import load_vehicle
 from esc_pipeline.closed_loop import run_closed_loop
 from esc_pipeline.pipeline import EscPipeline
 from esc_plant_sim.offline import make_plant
+from esc_plant_sim.scenario import load_scenario
 from esc_supervisor import mpc
 from esc_supervisor.discretization import zoh
 from esc_supervisor.prediction_models import AxleForces, lagged_model
@@ -45,7 +47,7 @@ def main(argv: list[str] | None = None) -> int:
 
     run = run_closed_loop(SCENARIO, 'proposed')
     inputs = [(o.state, o.tires) for o in run.outputs]
-    vehicle = make_plant(SCENARIO).model.vehicle
+    vehicle = load_vehicle(load_scenario(SCENARIO).vehicle)      # the ESC's calibration
     pipeline_cfg = EscPipeline.from_config(vehicle, 'proposed')
 
     step_times, stages = [], {k: [] for k in ('linearize', 'discretize', 'condense', 'solve')}

@@ -17,7 +17,6 @@ then applies the true master-cylinder pressure.
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
-import warnings
 
 import numpy as np
 
@@ -31,7 +30,7 @@ from esc_common.signals import (
     YawMoment,
 )
 from esc_common.step_gate import StepGate
-from esc_common.vehicle import CarData, VehicleParams, load_vehicle
+from esc_common.vehicle import VehicleParams, load_vehicle
 from esc_coordinator.coordinator import Coordinator, CoordinatorConfig
 from esc_estimators.state_estimator import EstimatorConfig, VehicleStateEstimator
 from esc_estimators.tire_identifier import IdentifierConfig, TireIdentifier
@@ -69,11 +68,6 @@ class EscPipeline:
         sup = dict(overrides.get('supervisor', {}))
         if variant is not None:
             sup['variant'] = variant
-        if isinstance(vehicle, CarData) and not isinstance(vehicle, VehicleParams):
-            warnings.warn('EscPipeline.from_config(<plant physics>) loads the esc.yaml of the car '
-                          'of that name; pass the name or load_vehicle(...) (this goes in 0.3)',
-                          DeprecationWarning, stacklevel=2)
-            vehicle = vehicle.name
         v = vehicle if isinstance(vehicle, VehicleParams) else load_vehicle(vehicle)
         return cls(
             v,

@@ -152,7 +152,7 @@ def test_stabilises_with_every_ten_percent_mismatch_combination():
 
 def test_nan_yaw_rate_during_intervention_is_substituted_and_recovers():
     plant = make_plant(HIGH)
-    pipeline = EscPipeline.from_config(plant.model.vehicle, 'proposed')
+    pipeline = EscPipeline.from_config(plant.scenario.vehicle, 'proposed')
     for _ in range(260):                    # into the braking turn, ESC active
         sample, _ = plant.sample()
         plant.advance(pipeline(sample))

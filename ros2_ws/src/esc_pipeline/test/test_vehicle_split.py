@@ -112,14 +112,6 @@ def test_the_plant_refuses_an_esc_file_and_shares_the_car_fields_validation(tmp_
         load_plant_vehicle(path)
 
 
-def test_the_plant_physics_are_not_the_esc_calibration():
-    """Handing the plant's physics to the pipeline still works for one release, with a
-    warning, and gives the ESC the car's calibration."""
-    with pytest.warns(DeprecationWarning, match='esc.yaml of the car'):
-        pipeline = EscPipeline.from_config(load_plant_vehicle('mid_size_suv'), 'proposed')
-    assert pipeline.vehicle == load_vehicle('mid_size_suv')
-
-
 def test_scenarios_come_from_the_source_tree_when_no_workspace_is_sourced(monkeypatch):
     monkeypatch.delenv('AMENT_PREFIX_PATH', raising=False)
     assert scenario_dir() == Path(__file__).resolve().parents[2] / 'esc_plant_sim' / 'scenarios'

@@ -47,7 +47,7 @@ class EscNode(Node):
         self.config_file = config_file
         defaults = node_parameters(package, config_file, name)
         vehicle = declare(self, 'vehicle', str(defaults.get('vehicle', 'd_class_sedan')),
-                          'vehicle name (esc_common/config/vehicles) or YAML path')
+                          'car name (esc_common/config/vehicles/<car>/esc.yaml), car folder or esc.yaml path')
         self.vehicle = load_vehicle(vehicle)
         self.input_timeout = declare(
             self, 'input_timeout_s', float(defaults.get('input_timeout_s', 0.1)),
