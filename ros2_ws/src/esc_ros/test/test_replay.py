@@ -15,6 +15,7 @@ from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 
 from esc_bringup.bus_testing import isolated_domain, node_env, start_node, wait_for_graph
 from esc_bringup.process_supervisor import ProcessSupervisor
+from esc_bringup.run_stack import LOCKSTEP_INPUT_TIMEOUT_S
 from esc_common import topics
 from esc_ros.bag_analysis import bag_series
 from esc_ros.replay import main as replay
@@ -36,9 +37,12 @@ def test_replayed_sensors_reproduce_the_recorded_estimates_and_commands(tmp_path
     with isolated_domain() as domain, ProcessSupervisor(tmp_path / 'logs') as sup:
         start_node(sup, 'esc_ros', 'recorder', domain,
                    {'output': str(bag), 'topics': list(CHECKS)}, 'recorder.yaml')
-        start_node(sup, 'esc_estimators', 'estimator', domain, {}, 'estimator.yaml')
-        start_node(sup, 'esc_estimators', 'tire_identifier', domain, {}, 'tire_identifier.yaml')
-        start_node(sup, 'esc_supervisor', 'supervisor', domain, {'variant': 'proposed'},
+        # replay does not wait for the chain: the lockstep input timeout keeps a loaded
+        # machine from turning a late identifier answer into a different estimate
+        wait = {'input_timeout_s': LOCKSTEP_INPUT_TIMEOUT_S}
+        start_node(sup, 'esc_estimators', 'estimator', domain, wait, 'estimator.yaml')
+        start_node(sup, 'esc_estimators', 'tire_identifier', domain, wait, 'tire_identifier.yaml')
+        start_node(sup, 'esc_supervisor', 'supervisor', domain, {'variant': 'proposed', **wait},
                    'supervisor.yaml')
         # every output has its readers (identifier, supervisor, recorder) before playback
         assert wait_for_graph(domain, {'/esc/vehicle_state': (1, 3),
