@@ -3,17 +3,17 @@ rosbag2_bagfile_information:
   compression_mode: ''
   custom_data:
     namespace: /
-    recorder: esc_plant_sim/recorder
+    recorder: esc_ros/recorder
   duration:
     nanoseconds: 8000000000
   files:
   - duration:
       nanoseconds: 8000000000
-    message_count: 3295
+    message_count: 3286
     path: high_mu_proposed.mcap
     starting_time:
       nanoseconds_since_epoch: 0
-  message_count: 3295
+  message_count: 3286
   relative_file_paths:
   - high_mu_proposed.mcap
   ros_distro: jazzy
@@ -197,7 +197,7 @@ rosbag2_bagfile_information:
       serialization_format: cdr
       type: esc_interfaces/msg/BrakeCommand
       type_description_hash: RIHS01_bdde6676862623744ee4178488ec179cf3ad4106021b659a4f2ad9629389d34a
-  - message_count: 87
+  - message_count: 78
     topic_metadata:
       name: /diagnostics
       offered_qos_profiles:

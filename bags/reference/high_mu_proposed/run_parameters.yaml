@@ -1,14 +1,16 @@
 scenario: paper_high_mu_turn_brake
 scenario_overrides: {}
 vehicle: d_class_sedan
+plant_vehicle: d_class_sedan
 variant: proposed
 mode: lockstep
 time_scale: 1.0
 ros_domain_id: 42
-git_commit: 4954e6b1c357fb84d9ef94d67f9e169807733045
+git_commit: 8bbea5746c3fde998d7da0980b2bded34f60f25e
+git_describe: 8bbea57
 nodes:
   recorder:
-    output: /tmp/tmp.UOYiBIuoB5/high_mu_proposed
+    output: /tmp/tmp.lz3Xp9MHcr/high_mu_proposed
     strict_parameters: true
   estimator:
     use_sim_time: true
@@ -38,7 +40,7 @@ nodes:
     time_scale: 1.0
     scenario_overrides: ''
     wait_for_controller: true
-    summary_path: /tmp/run_stack_dkr05v6h/plant_summary.json
+    summary_path: /tmp/run_stack_8tlt7o3l/plant_summary.json
     wait_for_subscribers: 3
     strict_parameters: true
 exit_codes:
@@ -55,13 +57,13 @@ plant_summary:
   faults: none
   steps: 401
   sim_time_s: 8.0
-  wall_time_s: 2.758888993000255
-  real_time_factor: 2.899717973538365
+  wall_time_s: 2.1186541770002805
+  real_time_factor: 3.7759819827353263
   published:
     /clock: 401
     esc/sensors: 401
     esc/plant/truth: 401
-    /diagnostics: 10
+    /diagnostics: 9
   unacknowledged_topics: []
   lockstep_timeouts: 0
   deadline_misses: 0
@@ -70,4 +72,4 @@ plant_summary:
   rejected_commands: 0
   safe_state_steps: 0
   invalid_brake_targets: 0
-  sample_publish_ms_mean: 1.3383223641084216
+  sample_publish_ms_mean: 1.066685847956677
