@@ -158,6 +158,15 @@ class EscNode(Node):
     def poll(self) -> None:
         """Process what is ready, or what has waited longer than the timeout."""
 
+    def process_with_tires(self, process: Callable[[int, Any, str], None]) -> None:
+        """``process(step, tires, note)`` for each pending step in order, as soon as its
+        tire parameters are there (:meth:`tires_for`); stops at the first still waiting."""
+        for step in self.inputs.pending():
+            tires, note = self.tires_for(step)
+            if tires is None:
+                return
+            process(step, tires, note)
+
     def tires_for(self, step: int):
         """(tire parameters for step ``step``, note) or (None, '') to keep waiting.
 

@@ -60,11 +60,7 @@ class SupervisorNode(EscNode):
         return response
 
     def poll(self) -> None:
-        for step in self.inputs.pending():
-            tires, note = self.tires_for(step)
-            if tires is None:
-                return                                     # wait for them
-            self._process(step, tires, note)
+        self.process_with_tires(self._process)
 
     def _process(self, step: int, tires, note: str) -> None:
         state, stamp = self.inputs.get('state', step)
