@@ -22,6 +22,7 @@ from esc_common.step_gate import Verdict
 from esc_common.step_inputs import StepInputs
 from esc_common.vehicle import load_vehicle
 from esc_ros.adapters import Messages
+from esc_ros.conversions import stamp_ns
 from esc_ros.ros_node import (
     ERROR,
     OK,
@@ -112,7 +113,7 @@ class EscNode(Node):
             self._silent = False
             self.get_logger().info(f'input on {self.driving} again')
         stamp = msg.header.stamp
-        newer = (stamp.sec, stamp.nanosec) >= (self.last_stamp.sec, self.last_stamp.nanosec)
+        newer = stamp_ns(stamp) >= stamp_ns(self.last_stamp)
         if newer or verdict is not Verdict.ACCEPT:
             self.last_stamp = stamp
         if verdict is not Verdict.ACCEPT:          # resynchronised or reverted

@@ -40,6 +40,7 @@ from zstandard import ZstdError
 
 from esc_common import topics
 from esc_ros.bag_io import definition_mismatches, stamp_of
+from esc_ros.conversions import stamp_from_ns
 from esc_ros.ros_node import StopFlag, init_rclpy, make_executor, message_class, stack_qos
 
 #: longest single wait (s): a signal is handled between two slices
@@ -239,7 +240,7 @@ class Player:
                 break
             if self.clock_pub is not None:
                 clock = Clock()
-                clock.clock.sec, clock.clock.nanosec = divmod(stamp, 1_000_000_000)
+                clock.clock = stamp_from_ns(stamp)
                 self.clock_pub.publish(clock)
             self.pubs[conn.topic].publish(bytes(data))
             sent += 1
