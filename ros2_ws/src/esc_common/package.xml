@@ -2,7 +2,7 @@
 <?xml-model href="http://download.ros.org/schema/package_format3.xsd" schematypens="http://www.w3.org/2001/XMLSchema"?>
 <package format="3">
   <name>esc_common</name>
-  <version>0.1.0</version>
+  <version>0.2.0</version>
   <description>The ESC stack's ROS-free domain: the data the blocks exchange (signals), vehicle parameters, configuration and its validation, tire and geometry helpers, metrics, step counters, topic names.</description>
   <maintainer email="esc-stack@example.org">ESC stack maintainers</maintainer>
   <license>Apache-2.0</license>

@@ -2,7 +2,7 @@
 <?xml-model href="http://download.ros.org/schema/package_format3.xsd" schematypens="http://www.w3.org/2001/XMLSchema"?>
 <package format="3">
   <name>esc_evaluation</name>
-  <version>0.1.0</version>
+  <version>0.2.0</version>
   <description>Evaluation of the ESC: the paper's comparisons (Fig. 6-7) and the FMVSS 126 / UN GTR 8 sine-with-dwell test, from recorded bags.</description>
   <maintainer email="esc-stack@example.org">ESC stack maintainers</maintainer>
   <license>Apache-2.0</license>

@@ -2,7 +2,7 @@
 <?xml-model href="http://download.ros.org/schema/package_format3.xsd" schematypens="http://www.w3.org/2001/XMLSchema"?>
 <package format="3">
   <name>esc_interfaces</name>
-  <version>0.1.0</version>
+  <version>0.2.0</version>
   <description>Messages of the MPC-based ESC stack (Choi and Choi 2014): sensors, estimated state, tire parameters, yaw-moment and brake commands, plant ground truth.</description>
   <maintainer email="esc-stack@example.org">ESC stack maintainers</maintainer>
   <license>Apache-2.0</license>

@@ -2,7 +2,7 @@
 <?xml-model href="http://download.ros.org/schema/package_format3.xsd" schematypens="http://www.w3.org/2001/XMLSchema"?>
 <package format="3">
   <name>esc_supervisor</name>
-  <version>0.1.0</version>
+  <version>0.2.0</version>
   <description>MPC supervisor of the ESC (Choi and Choi 2014, Sec. III-V) and baseline controllers.</description>
   <maintainer email="esc-stack@example.org">ESC stack maintainers</maintainer>
   <license>Apache-2.0</license>

@@ -1,1 +1,2 @@
-"""Shared, ROS-free pieces of the ESC stack (wheel order, vehicle parameters, validation)."""
+"""The ROS-free domain of the ESC stack: the data the blocks exchange, vehicle calibration,
+configuration and its validation, tire and geometry helpers, metrics, step counters."""

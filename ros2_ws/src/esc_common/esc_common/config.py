@@ -80,16 +80,22 @@ def from_mapping(cls: type[T], data: Mapping[str, Any], where: str) -> T:
     return cls(**values)
 
 
-def package_config_dir(package: str) -> Path:
-    """Installed ``share/<package>/config``, else ``src/<package>/config`` in this tree."""
+def package_share_dir(package: str, folder: str) -> Path:
+    """Installed ``share/<package>/<folder>``, else ``src/<package>/<folder>`` in this
+    source tree (no sourced workspace: no ament index, or no AMENT_PREFIX_PATH at all)."""
     try:
         from ament_index_python.packages import get_package_share_directory
-        path = Path(get_package_share_directory(package)) / 'config'
+        path = Path(get_package_share_directory(package)) / folder
         if path.is_dir():
             return path
     except (ImportError, LookupError, ValueError, OSError):   # OSError: no AMENT_PREFIX_PATH
         pass
-    return Path(__file__).resolve().parents[2] / package / 'config'
+    return Path(__file__).resolve().parents[2] / package / folder
+
+
+def package_config_dir(package: str) -> Path:
+    """Installed ``share/<package>/config``, else ``src/<package>/config`` in this tree."""
+    return package_share_dir(package, 'config')
 
 
 def node_parameters(package: str, filename: str, node: str) -> dict[str, Any]:

@@ -1,4 +1,5 @@
-"""Data exchanged between the ESC blocks (mirrors of the esc_interfaces messages, no ROS).
+"""Data exchanged between the ESC blocks and with the plant (no ROS); most mirror an
+esc_interfaces message.
 
 The cores take and return these; the nodes convert them to and from messages. Every
 one is built once, complete, by keyword (frozen, ``kw_only``): a later stage that changes
@@ -153,9 +154,19 @@ class BrakeTargets:
     def esc_active(self) -> bool:
         return bool(np.any(self.esc_pressure > 0.0))
 
+    def hydraulics_target(self) -> 'np.ndarray | MasterRelative | None':
+        """What the plant's hydraulics get from this command: nothing in the safe state
+        (the driver's master-cylinder pressure), pressures relative to the true master
+        cylinder when the ESC's reading of it is an estimate, else the pressures."""
+        if self.safe_state:
+            return None
+        if self.master_relative:
+            return MasterRelative(pressure=self.pressure, assumed_master=self.driver_pressure)
+        return self.pressure
+
 
 def prior_tires(c_front: float, c_rear: float, mu: float) -> TireEstimate:
-    """The tire parameters before any identification (step -1): the vehicle file's priors.
+    """The tire parameters before any identification (step -1): the calibration's (esc.yaml) priors.
     Equal to TireIdentifier's initial estimate, so a node that has not heard from the
     identifier yet uses exactly what the offline pipeline uses."""
     return TireEstimate(step=-1, c_front=c_front, c_rear=c_rear, mu=mu, confidence=0.0,

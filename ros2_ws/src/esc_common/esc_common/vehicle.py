@@ -15,6 +15,7 @@ from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any, Self
 
+from esc_common.config import package_config_dir
 from esc_common.validation import ConfigError, Fields, load_yaml
 
 GRAVITY = 9.80665  # m/s^2
@@ -150,14 +151,7 @@ class VehicleParams(CarData):
 
 def vehicle_dir() -> Path:
     """Directory of the installed car folders (ament share dir, else the source tree)."""
-    try:
-        from ament_index_python.packages import get_package_share_directory
-        share = Path(get_package_share_directory('esc_common')) / 'config' / 'vehicles'
-        if share.is_dir():
-            return share
-    except (ImportError, LookupError, ValueError, OSError):   # OSError: no AMENT_PREFIX_PATH
-        pass
-    return Path(__file__).resolve().parents[1] / 'config' / 'vehicles'
+    return package_config_dir('esc_common') / 'vehicles'
 
 
 def vehicle_path(name_or_path: str | Path, description: str = ESC_CALIBRATION) -> Path:

@@ -1,7 +1,7 @@
 """estimator: SensorData (step k) + TireParameters (step k-1) -> VehicleState (step k).
 
 Stamped with the sensor sample's stamp. If the tire parameters of step k-1 have not come
-within input_timeout_s, the newest ones (or the vehicle file's priors) are used and the
+within input_timeout_s, the newest ones (or the calibration's priors) are used and the
 diagnostics say so.
 
 Sensor faults (esc_estimators/sensor_monitor.py) are in VehicleState (status DEGRADED with

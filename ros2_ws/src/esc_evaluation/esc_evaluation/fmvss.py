@@ -25,6 +25,7 @@ matplotlib.use('Agg')
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from esc_common.vehicle import GRAVITY  # noqa: E402
 from esc_evaluation import fmvss126 as f  # noqa: E402
 from esc_evaluation.runs import RunData, execute, load, vehicle_names  # noqa: E402
 from esc_plant_sim.scenario import load_scenario  # noqa: E402
@@ -37,7 +38,7 @@ def corrected_ay(run: RunData) -> np.ndarray:
     """Lateral acceleration corrected for roll (the accelerometer rolls with the body;
     the test instrumentation measures roll) and placed at the C.G. (it is)."""
     roll = run.truth['roll']
-    return (run.sensors['ay'] - f.G * np.sin(roll)) / np.cos(roll)
+    return (run.sensors['ay'] - GRAVITY * np.sin(roll)) / np.cos(roll)
 
 
 def plot(results: list[dict], a_deg: float, path: Path, title: str) -> None:
@@ -50,12 +51,12 @@ def plot(results: list[dict], a_deg: float, path: Path, title: str) -> None:
         ax[0].plot(amp, [100 * r['yaw_ratio_1750'] for r in rows], marker=marker, ls='--',
                    label=f'{direction}: COS + 1.750 s')
         ax[1].plot(amp, [r['lateral_displacement'] for r in rows], marker=marker, label=direction)
-    ax[0].axhline(100 * f.YAW_RATIO_1000, color='r', lw=1, label='limit 35 %')
-    ax[0].axhline(100 * f.YAW_RATIO_1750, color='orange', lw=1, label='limit 20 %')
+    ax[0].axhline(100 * f.YAW_RATIO_1000, color='r', lw=1, label=f'limit {100 * f.YAW_RATIO_1000:.0f} %')
+    ax[0].axhline(100 * f.YAW_RATIO_1750, color='orange', lw=1, label=f'limit {100 * f.YAW_RATIO_1750:.0f} %')
     ax[0].set_ylabel('yaw rate / peak yaw rate [%]')
-    ax[1].axhline(f.DISPLACEMENT_MIN, color='r', lw=1, label='limit 1.83 m')
+    ax[1].axhline(f.DISPLACEMENT_MIN, color='r', lw=1, label=f'limit {f.DISPLACEMENT_MIN} m')
     ax[1].axvline(f.RESPONSIVENESS_FROM * a_deg, color='gray', ls=':', label='5A')
-    ax[1].set_ylabel('lateral displacement at BOS + 1.07 s [m]')
+    ax[1].set_ylabel(f'lateral displacement at BOS + {f.DISPLACEMENT_TIME} s [m]')
     for a in ax:
         a.set_xlabel('steering amplitude [deg]')
         a.grid(True, alpha=0.3)
@@ -143,9 +144,10 @@ def main(argv: list[str] | None = None) -> int:
              f'{", ".join(f"{x:.2f}" for x in angles)} deg); {len(results)} runs, '
              f'{"bus, lockstep" if bus else "offline"}; bags: `{bags}`', '',
              'Margins (worst run; negative = limit exceeded): yaw rate at COS+1.000 s '
-             f'{100 * margins["yaw_ratio_1000"]:+.1f} points to the 35 % limit, at COS+1.750 s '
-             f'{100 * margins["yaw_ratio_1750"]:+.1f} points to 20 %, lateral displacement '
-             + (f'{margins["lateral_displacement_m"]:+.2f} m to 1.83 m' if required
+             f'{100 * margins["yaw_ratio_1000"]:+.1f} points to the {100 * f.YAW_RATIO_1000:.0f} % limit, '
+             f'at COS+1.750 s {100 * margins["yaw_ratio_1750"]:+.1f} points to '
+             f'{100 * f.YAW_RATIO_1750:.0f} %, lateral displacement '
+             + (f'{margins["lateral_displacement_m"]:+.2f} m to {f.DISPLACEMENT_MIN} m' if required
                 else 'not required (no run >= 5A)'), '',
              '| direction | amplitude deg | peak r rad/s | r(COS+1.0)/peak | r(COS+1.75)/peak | '
              'displacement m | verdict |', '|---|---|---|---|---|---|---|']

@@ -21,8 +21,9 @@ import math
 import numpy as np
 from scipy.signal import butter, sosfiltfilt
 
+from esc_common.vehicle import GRAVITY
+
 DEG = math.pi / 180.0
-G = 9.80665
 STEER_CUTOFF_HZ = 10.0
 MOTION_CUTOFF_HZ = 6.0
 BOS_THRESHOLD = 5.0 * DEG
@@ -60,11 +61,11 @@ def characteristic_angle(steer: np.ndarray, ay: np.ndarray, fs: float) -> float:
     """Steering-wheel angle (rad) at 0.3 g of one slowly-increasing-steer run."""
     s = np.abs(phaseless(steer, fs, STEER_CUTOFF_HZ))
     a = np.abs(phaseless(ay, fs, MOTION_CUTOFF_HZ))
-    window = (a >= 0.1 * G) & (a <= 0.375 * G)
+    window = (a >= 0.1 * GRAVITY) & (a <= 0.375 * GRAVITY)
     if window.sum() < 10:
         raise ValueError('slowly increasing steer: the run never spans 0.1-0.375 g')
     slope, intercept = np.polyfit(a[window], s[window], 1)
-    return float(slope * 0.3 * G + intercept)
+    return float(slope * 0.3 * GRAVITY + intercept)
 
 
 @dataclass(frozen=True)

@@ -4,6 +4,7 @@ import math
 import numpy as np
 import pytest
 
+from esc_common.vehicle import GRAVITY
 from esc_evaluation import fmvss126 as f
 from esc_plant_sim.driver import Pose, SineWithDwell
 
@@ -67,8 +68,8 @@ def test_failing_yaw_ratio_is_reported():
 
 
 def test_characteristic_angle_by_regression():
-    ay = np.linspace(0.0, 0.5 * f.G, 400)
-    steer = 0.5 * ay / f.G + 0.002 * (ay / f.G) ** 2     # rad, gently non-linear
+    ay = np.linspace(0.0, 0.5 * GRAVITY, 400)
+    steer = 0.5 * ay / GRAVITY + 0.002 * (ay / GRAVITY) ** 2     # rad, gently non-linear
     expected = 0.5 * 0.3 + 0.002 * 0.3 ** 2
     assert f.characteristic_angle(steer, ay, FS) == pytest.approx(expected, rel=0.02)
     with pytest.raises(ValueError, match='0.1-0.375 g'):

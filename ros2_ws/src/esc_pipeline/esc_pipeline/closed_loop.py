@@ -12,7 +12,7 @@ import numpy as np
 
 from esc_common import metrics
 from esc_common.vehicle import VehicleParams
-from esc_pipeline.pipeline import EscPipeline, PipelineOutput, plant_target
+from esc_pipeline.pipeline import EscPipeline, PipelineOutput
 from esc_plant_sim.offline import Recording, make_plant, run
 from esc_supervisor.supervisor import VARIANTS
 
@@ -46,7 +46,7 @@ def run_closed_loop(scenario: str, variant: str | None = 'proposed', vehicle: st
         if out is None:
             return None
         outputs.append(out)
-        return plant_target(out.brakes)
+        return out.brakes.hydraulics_target()
     rec = run(plant, controller)
     return ClosedLoopRun(rec, outputs)
 

@@ -94,15 +94,4 @@ class EscPipeline:
     def __call__(self, sensors: SensorSample) -> np.ndarray | MasterRelative | None:
         """Brake-controller interface of the offline runner (None: no command)."""
         out = self.step(sensors)
-        return None if out is None else plant_target(out.brakes)
-
-
-def plant_target(b: BrakeTargets) -> np.ndarray | MasterRelative | None:
-    """What the plant's hydraulics get from a BrakeCommand: nothing in the safe state,
-    pressures relative to the true master cylinder when the ESC's reading of it is an
-    estimate, else the pressures."""
-    if b.safe_state:
-        return None
-    if b.master_relative:
-        return MasterRelative(pressure=b.pressure, assumed_master=b.driver_pressure)
-    return b.pressure
+        return None if out is None else out.brakes.hydraulics_target()

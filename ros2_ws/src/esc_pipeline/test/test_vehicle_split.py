@@ -11,7 +11,7 @@ import yaml
 
 from esc_common import topics, vehicle
 from esc_common.validation import ConfigError
-from esc_common.vehicle import GRAVITY, PLANT_PHYSICS, load_vehicle, vehicle_path
+from esc_common.vehicle import GRAVITY, PLANT_PHYSICS, CarData, load_vehicle, vehicle_path
 from esc_pipeline import closed_loop
 from esc_pipeline.closed_loop import run_closed_loop
 from esc_pipeline.pipeline import EscPipeline
@@ -47,7 +47,7 @@ def reference_sensors() -> list:
 def test_the_esc_built_from_its_calibration_alone_gives_todays_outputs(tmp_path, monkeypatch):
     """Only esc.yaml in reach (no plant.yaml, no installed car folders): the same outputs
     on the reference bag's sensor stream as the pipeline built the normal way, and the
-    estimates and commands the bag recorded (made before the vehicle file was split)."""
+    estimates and commands the committed reference bag recorded."""
     samples = reference_sensors()
     normal = EscPipeline.from_config('d_class_sedan', 'proposed')
     alone = tmp_path / 'calibration' / 'esc.yaml'
@@ -115,3 +115,12 @@ def test_the_plant_refuses_an_esc_file_and_shares_the_car_fields_validation(tmp_
 def test_scenarios_come_from_the_source_tree_when_no_workspace_is_sourced(monkeypatch):
     monkeypatch.delenv('AMENT_PREFIX_PATH', raising=False)
     assert scenario_dir() == Path(__file__).resolve().parents[2] / 'esc_plant_sim' / 'scenarios'
+
+
+@pytest.mark.parametrize('car', ['d_class_sedan', 'mid_size_suv'])
+def test_a_shipped_cars_two_files_agree_on_what_both_hold(car):
+    """The fields both descriptions carry (CarData) are typed in both files; a one-sided
+    edit would turn every nominal result into a model-mismatch run."""
+    calibration, physics = load_vehicle(car), load_plant_vehicle(car)
+    for f in fields(CarData):
+        assert getattr(calibration, f.name) == getattr(physics, f.name), f'{car}: {f.name}'

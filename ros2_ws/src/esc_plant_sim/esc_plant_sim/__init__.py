@@ -1,1 +1,1 @@
-"""Vehicle plant simulator of the ESC stack: pure-Python core plus thin rclpy nodes."""
+"""Vehicle plant simulator of the ESC stack: pure-Python core, its node and the offline runner."""

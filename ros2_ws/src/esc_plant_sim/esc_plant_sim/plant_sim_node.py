@@ -41,12 +41,14 @@ from rosgraph_msgs.msg import Clock
 import yaml
 
 from esc_common import topics
-from esc_common.signals import MasterRelative
+from esc_common.signals import BrakeTargets, MasterRelative
 from esc_interfaces.msg import BrakeCommand, PlantTruth, SensorData
 from esc_plant_sim.faults import Fault, check_within, describe, faults_from_text
 from esc_plant_sim.offline import make_plant
 from esc_plant_sim.sensors import CHANNELS, SensorNoise
-from esc_ros.conversions import sensor_message, step_stamp, truth_message
+from esc_ros.bag_analysis import PLANT_DIAGNOSTICS
+from esc_ros.conversions import brakes_from_msg, sensor_message, step_stamp, truth_message
+from esc_ros.esc_node import DIAGNOSTIC_EVERY, HEARTBEAT_S
 from esc_ros.ros_node import (
     OK,
     WARN,
@@ -58,8 +60,6 @@ from esc_ros.ros_node import (
     stack_qos,
 )
 
-DIAGNOSTIC_EVERY = 50   # steps (1 s of sim time)
-HEARTBEAT_S = 1.0       # wall s between diagnostics while waiting for peers
 ACK_DEADLINE_S = 0.5    # wall s for all readers to acknowledge everything at the end
 #: Fast DDS default profile of this process's writers (ROS QoS still apply on top)
 WRITER_PROFILE = """<?xml version="1.0" encoding="UTF-8" ?>
@@ -170,7 +170,7 @@ class PlantSimNode(Node):
         self.sensor_pub = self._publisher(SensorData, topics.SENSORS, qos)
         self.truth_pub = self._publisher(PlantTruth, topics.PLANT_TRUTH, qos)
         self.diag = Diagnostics(
-            self, 'esc_plant_sim: plant_sim', 'plant',
+            self, PLANT_DIAGNOSTICS, 'plant',
             PublisherEventCallbacks(matched=self._matched(topics.DIAGNOSTICS)))
         self.create_subscription(
             BrakeCommand, topics.BRAKE_COMMAND, self._on_command, qos,
@@ -178,7 +178,7 @@ class PlantSimNode(Node):
 
     def _init_counters(self) -> None:
         # step -> (pressure, safe_state) of the first command received for that step
-        self._commands: dict[int, tuple[np.ndarray | MasterRelative, bool]] = {}
+        self._commands: dict[int, BrakeTargets] = {}
         self._commands_seen = False
         self.published = {t: 0 for t in (topics.CLOCK, topics.SENSORS, topics.PLANT_TRUTH)}
         self.timeouts = 0
@@ -207,10 +207,7 @@ class PlantSimNode(Node):
                                    {'step': step}):
             self.rejected_commands += 1
             return
-        pressure = np.array(msg.pressure, dtype=float)
-        target = MasterRelative(pressure=pressure, assumed_master=msg.driver_pressure) \
-            if msg.master_relative else pressure
-        self._commands.setdefault(msg.step, (target, bool(msg.safe_state)))
+        self._commands.setdefault(msg.step, brakes_from_msg(msg))
         self._commands_seen = True
         if self.timing.enabled:
             self._command_at.setdefault(msg.step, time.time())
@@ -226,11 +223,9 @@ class PlantSimNode(Node):
         if entry is None:
             self.stale_fallbacks += int(self._commands_seen)
             return None
-        pressure, safe_state = entry
-        if safe_state:
+        if entry.safe_state:
             self.safe_state_steps += 1
-            return None
-        return pressure
+        return entry.hydraulics_target()
 
     # ---- outputs -------------------------------------------------------------------
     def _publish_sample(self) -> None:

@@ -13,6 +13,7 @@ from typing import Any
 
 import numpy as np
 
+from esc_common.config import package_share_dir
 from esc_common.validation import ConfigError, Fields, load_yaml
 from esc_common.vehicle import CarData
 from esc_plant_sim import driver as drv
@@ -55,14 +56,7 @@ class Scenario:
 
 def scenario_dir() -> Path:
     """Installed scenario directory (ament share), else the source tree."""
-    try:
-        from ament_index_python.packages import get_package_share_directory
-        share = Path(get_package_share_directory('esc_plant_sim')) / 'scenarios'
-        if share.is_dir():
-            return share
-    except (ImportError, LookupError, ValueError, OSError):   # OSError: no AMENT_PREFIX_PATH
-        pass
-    return Path(__file__).resolve().parents[1] / 'scenarios'
+    return package_share_dir('esc_plant_sim', 'scenarios')
 
 
 def scenario_path(name_or_path: str | Path) -> Path:

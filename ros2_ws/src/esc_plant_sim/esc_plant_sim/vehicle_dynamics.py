@@ -28,10 +28,10 @@ import math
 
 import numpy as np
 
+from esc_common.vehicle import GRAVITY
 from esc_plant_sim.jit import njit
 from esc_plant_sim.magic_formula import N_COEF, combined_forces, wheel_coefficients
 
-GRAVITY = 9.80665
 V_MIN = 0.5      # m/s, lowest speed used by the slip relaxation
 W_EPS = 1.0      # rad/s, width of the smooth sign of the friction torques
 V_LOW = 3.0      # m/s, below it a slip-velocity damping fades in (zero above)

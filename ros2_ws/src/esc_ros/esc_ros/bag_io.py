@@ -35,6 +35,7 @@ from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 from rosbags.typesys.store import Typestore
 import yaml
 
+from esc_common.config import package_share_dir
 from esc_common.topics import STACK_DEPTH, STACK_TOPICS
 
 #: a chunk is finished once its oldest message is this old (wall time, s)
@@ -56,11 +57,7 @@ _STORE: Typestore | None = None
 
 
 def _interfaces_msg_dir() -> Path:
-    try:
-        from ament_index_python.packages import get_package_share_directory
-        return Path(get_package_share_directory('esc_interfaces')) / 'msg'
-    except (ImportError, LookupError, ValueError, OSError):   # no sourced workspace
-        return Path(__file__).resolve().parents[2] / 'esc_interfaces' / 'msg'
+    return package_share_dir('esc_interfaces', 'msg')
 
 
 def typestore() -> Typestore:

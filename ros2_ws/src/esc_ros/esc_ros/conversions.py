@@ -170,6 +170,14 @@ def command_from_msg(msg: YawMomentCommand) -> YawMoment:
                      reason=msg.reason)
 
 
+def brakes_from_msg(msg: BrakeCommand) -> BrakeTargets:
+    return BrakeTargets(step=int(msg.step), pressure=np.array(msg.pressure, dtype=float),
+                        esc_pressure=np.array(msg.esc_pressure, dtype=float),
+                        driver_pressure=float(msg.driver_pressure),
+                        slip_limited=np.array(msg.slip_limited, dtype=bool),
+                        safe_state=bool(msg.safe_state), master_relative=bool(msg.master_relative))
+
+
 def brakes_to_msg(b: BrakeTargets, stamp: Time) -> BrakeCommand:
     msg = BrakeCommand(version=BrakeCommand.VERSION, step=int(b.step),
                        driver_pressure=float(b.driver_pressure), esc_active=b.esc_active,

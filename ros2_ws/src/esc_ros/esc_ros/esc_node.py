@@ -175,7 +175,7 @@ class EscNode(Node):
         processed last (k-1 normally; after a step the chain skipped, e.g. a rejected
         counter, the one before it, so nobody waits for parameters that cannot come);
         before the identifier has said anything (first step, or a node started mid-run)
-        the vehicle file's priors; if the wanted ones have not come within
+        the calibration's (esc.yaml) priors; if the wanted ones have not come within
         input_timeout_s, the newest ones, with a note."""
         wanted = self.last_step if self.last_step >= 0 else step - 1
         tires = self.inputs.get('tires', wanted)

@@ -12,6 +12,7 @@ import numpy as np
 import pytest
 from rosbags.rosbag2 import StoragePlugin, Writer
 from rosbags.typesys import Stores, get_types_from_msg, get_typestore
+import yaml
 
 from esc_bringup.bus_testing import isolated_domain, node_env, start_node, wait_for_graph
 from esc_bringup.process_supervisor import ProcessSupervisor
@@ -97,3 +98,9 @@ def test_replay_refuses_a_bag_of_another_message_version(tmp_path, capsys):
     assert 'other message definitions' in capsys.readouterr().err
     assert replay([str(tmp_path / 'nothing')]) == 2
     assert 'not a rosbag2 directory' in capsys.readouterr().err
+
+
+def test_the_reference_bag_names_a_clean_commit():
+    """scripts/make_reference_bag refuses a dirty tree; the committed bag must say so too."""
+    params = yaml.safe_load((REFERENCE / 'run_parameters.yaml').read_text())
+    assert params['git_describe'] and not params['git_describe'].endswith('-dirty'), params
