@@ -13,7 +13,7 @@ from esc_common.vehicle_geometry import moment_arms, positions
 from esc_coordinator.allocation import allocate, wheel_model
 from esc_coordinator.coordinator import Coordinator, CoordinatorConfig
 from esc_plant_sim import vehicle_dynamics as vd
-from esc_plant_sim.offline import make_plant, run
+from esc_plant_sim.offline import make_plant
 
 VEHICLE = load_vehicle('d_class_sedan')
 CFG = load_config(CoordinatorConfig, 'esc_coordinator', 'coordinator.yaml', 'coordinator')
@@ -158,21 +158,3 @@ def test_invalid_input_gives_the_drivers_pressure():
     assert np.array_equal(out.pressure, np.full(4, 3e6)) and not out.esc_active
     out = coordinator.step(command(float('nan')), turning_state(), TIRES, 3e6, np.zeros(4))
     assert np.array_equal(out.pressure, np.full(4, 3e6))
-
-
-def test_slip_limiter_stops_driver_braking_from_locking_on_low_mu():
-    """80 bar of driver braking on mu 0.3: without the ESC every wheel locks; with the
-    ESC switched off (the slip limiter stays on, as ABS does) the wheels cycle."""
-    from esc_pipeline.pipeline import EscPipeline
-    brake = {'time': [0.0, 1.0, 1.2, 4.0], 'pressure_bar': [0.0, 0.0, 80.0, 80.0]}
-    overrides = {'road': {'mu': 0.3}, 'driver.brake': brake, 'duration': 4.0}
-    plain = run(make_plant('split_mu_straight_brake', overrides=overrides)).truth
-    assert np.all(plain['slip_ratio'][plain['time'] > 2.0] < -0.9)          # locked
-    limited = run(make_plant('split_mu_straight_brake', overrides=overrides),
-                  EscPipeline.from_config(VEHICLE, 'off')).truth
-    after_first_cycle = limited['time'] > 1.8
-    slip = limited['slip_ratio'][after_first_cycle]
-    assert np.percentile(slip, 5) > -0.35
-    assert slip.min() > -0.5
-    assert limited['vx'][-1] < plain['vx'][-1]                               # brakes better
-    assert np.all(np.isfinite(limited['vx']))

@@ -14,7 +14,7 @@ from esc_common.signals import StateStatus
 from esc_common.vehicle import load_vehicle
 from esc_pipeline.closed_loop import run_closed_loop, summarize
 from esc_pipeline.pipeline import EscPipeline
-from esc_plant_sim.offline import make_plant
+from esc_plant_sim.offline import make_plant, run
 
 HIGH, LOW = 'paper_high_mu_turn_brake', 'paper_low_mu_slalom_brake'
 ROAD_MU = {HIGH: 0.85, LOW: 0.3}
@@ -171,3 +171,20 @@ def test_nan_yaw_rate_during_intervention_is_substituted_and_recovers():
         plant.advance(out.brakes.pressure)
     assert abs(truth.beta) < SPIN_OUT_BETA
     assert statuses[-1] == StateStatus.OK and out.state.sensor_faults == 0
+
+
+def test_slip_limiter_stops_driver_braking_from_locking_on_low_mu():
+    """80 bar of driver braking on mu 0.3: without the ESC every wheel locks; with the
+    ESC switched off (the slip limiter stays on, as ABS does) the wheels cycle."""
+    brake = {'time': [0.0, 1.0, 1.2, 4.0], 'pressure_bar': [0.0, 0.0, 80.0, 80.0]}
+    overrides = {'road': {'mu': 0.3}, 'driver.brake': brake, 'duration': 4.0}
+    plain = run(make_plant('split_mu_straight_brake', overrides=overrides)).truth
+    assert np.all(plain['slip_ratio'][plain['time'] > 2.0] < -0.9)          # locked
+    limited = run(make_plant('split_mu_straight_brake', overrides=overrides),
+                  EscPipeline.from_config('d_class_sedan', 'off')).truth
+    after_first_cycle = limited['time'] > 1.8
+    slip = limited['slip_ratio'][after_first_cycle]
+    assert np.percentile(slip, 5) > -0.35
+    assert slip.min() > -0.5
+    assert limited['vx'][-1] < plain['vx'][-1]                               # brakes better
+    assert np.all(np.isfinite(limited['vx']))
