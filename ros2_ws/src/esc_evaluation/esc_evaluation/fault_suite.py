@@ -46,7 +46,8 @@ from esc_common import metrics, topics
 from esc_common.config import load_config
 from esc_common.signals import BIT
 from esc_coordinator.coordinator import CoordinatorConfig
-from esc_evaluation.runs import execute
+from esc_evaluation.runs import execute, vehicle_names
+from esc_plant_sim.scenario import load_scenario
 from esc_ros.bag_analysis import bag_series
 
 SCENARIO = 'paper_high_mu_turn_brake'
@@ -261,19 +262,23 @@ def table(rows: list[dict]) -> str:
 
 
 def run_suite(cases: list[Case], out: Path, bus: bool = False, domain: int = 0,
-              keep_bags: bool = True) -> list[dict]:
-    """Record the fault-free run and every case, then build the rows from the bags."""
+              keep_bags: bool = True, vehicle: str | None = None,
+              plant_vehicle: str | None = None) -> list[dict]:
+    """Record the fault-free run and every case, then build the rows from the bags;
+    ``vehicle`` / ``plant_vehicle`` as in ``runs.execute`` (None: the scenario's car)."""
     bags = out / 'bags'
     if bags.exists():
         shutil.rmtree(bags)
     bags.mkdir(parents=True)
     coordinator = load_config(CoordinatorConfig, 'esc_coordinator', 'coordinator.yaml', 'coordinator')
-    clean = read(execute(SCENARIO, 'proposed', {}, bags / 'fault_free', bus, domain))
+    clean = read(execute(SCENARIO, 'proposed', {}, bags / 'fault_free', bus, domain, vehicle,
+                         plant_vehicle))
     clean_spins = metrics.spun_out(clean.beta, clean.vx, clean.vy)
     rows = []
     started = time.monotonic()
     for i, case in enumerate(cases, 1):
-        bag = execute(SCENARIO, 'proposed', {'faults': [case.fault()]}, bags / case.name, bus, domain)
+        bag = execute(SCENARIO, 'proposed', {'faults': [case.fault()]}, bags / case.name, bus, domain,
+                      vehicle, plant_vehicle)
         row = evaluate(case, read(bag), clean, coordinator)
         row['misses'] = passes(row, clean_spins)
         rows.append(row)
@@ -292,11 +297,17 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument('--out', default='results/faults', help='output directory')
     parser.add_argument('--domain-id', type=int, default=0)
     parser.add_argument('--no-bags', action='store_true', help='delete each case bag when read')
+    parser.add_argument('--vehicle', help="car name or folder of the ESC and the plant "
+                        "(default: the scenario's)")
+    parser.add_argument('--plant-vehicle', help='car name, folder or plant.yaml path of the plant '
+                        'only (model mismatch)')
     parser.add_argument('--strict', action='store_true',
                         help='exit 1 if any case misses a criterion (default: report only)')
     args = parser.parse_args(argv)
+    vehicle_names(parser, args.vehicle, args.plant_vehicle, load_scenario(SCENARIO).vehicle)
     out = Path(args.out)
-    rows = run_suite(SUBSETS[args.cases](), out, args.bus, args.domain_id, not args.no_bags)
+    rows = run_suite(SUBSETS[args.cases](), out, args.bus, args.domain_id, not args.no_bags,
+                     args.vehicle, args.plant_vehicle)
     (out / 'fault_table.json').write_text(json.dumps(rows, indent=1))
     (out / 'fault_table.md').write_text(table(rows))
     failed = [r['case'] for r in rows if r['misses']]

@@ -4,7 +4,7 @@ import json
 
 import pytest
 
-from esc_evaluation import fmvss, paper
+from esc_evaluation import fault_suite, fmvss, paper
 
 
 @pytest.mark.parametrize('vehicle', ['d_class_sedan', 'mid_size_suv'])
@@ -35,10 +35,12 @@ def test_reproduce_paper_writes_tables_figures_and_claims(tmp_path):
         assert (tmp_path / 'out' / name).stat().st_size > 1000
 
 
-@pytest.mark.parametrize('command', [fmvss.main, paper.main])
-def test_an_unknown_vehicle_is_refused_before_any_run(tmp_path, capsys, command):
+@pytest.mark.parametrize(('command', 'flags'), [(fmvss.main, ['--offline', '--vehicle']),
+                                              (paper.main, ['--offline', '--vehicle']),
+                                              (fault_suite.main, ['--plant-vehicle'])])
+def test_an_unknown_vehicle_is_refused_before_any_run(tmp_path, capsys, command, flags):
     with pytest.raises(SystemExit) as stop:
-        command(['--offline', '--vehicle', 'no_such_car', '--out', str(tmp_path / 'out')])
+        command([*flags, 'no_such_car', '--out', str(tmp_path / 'out')])
     assert stop.value.code == 2
     assert "vehicle 'no_such_car' not found" in capsys.readouterr().err
     assert not any(tmp_path.iterdir())
