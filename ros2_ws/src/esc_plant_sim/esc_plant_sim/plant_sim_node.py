@@ -177,7 +177,7 @@ class PlantSimNode(Node):
             event_callbacks=SubscriptionEventCallbacks(matched=self._matched(topics.BRAKE_COMMAND)))
 
     def _init_counters(self) -> None:
-        # step -> (pressure, safe_state) of the first command received for that step
+        # step -> the first brake command received for that step
         self._commands: dict[int, BrakeTargets] = {}
         self._commands_seen = False
         self.published = {t: 0 for t in (topics.CLOCK, topics.SENSORS, topics.PLANT_TRUTH)}

@@ -17,6 +17,8 @@ from esc_ros.conversions import brakes_to_msg, command_to_msgs, state_to_msg, ti
 
 #: (topic, message) pairs in the order they are published
 Messages = list[tuple[str, Any]]
+#: ``messages(k, stamp)``: the messages of step k, stamped ``stamp``
+StepMessages = Callable[[int, Time], Messages]
 #: every topic the four ESC nodes publish on (diagnostics aside), in chain order
 ESC_TOPICS = (topics.VEHICLE_STATE, topics.TIRE_PARAMETERS, topics.YAW_MOMENT,
               topics.SUPERVISOR_DEBUG, topics.BRAKE_COMMAND)
@@ -53,7 +55,7 @@ class StepOutputs(Protocol):
     brakes: BrakeTargets
 
 
-def offline_messages(outputs: Sequence[StepOutputs]) -> Callable[[int, Time], Messages]:
+def offline_messages(outputs: Sequence[StepOutputs]) -> StepMessages:
     """``messages(k, stamp)``: what the four nodes publish at step k of an offline closed
     loop, in chain order (none for a step without outputs, e.g. a rejected counter).
 

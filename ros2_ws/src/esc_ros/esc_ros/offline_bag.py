@@ -1,14 +1,13 @@
 """Writes an offline Recording as a bag with the same bytes the plant node publishes."""
-from collections.abc import Callable
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from builtin_interfaces.msg import Time
 from rclpy.serialization import serialize_message
 from rosgraph_msgs.msg import Clock
 
 from esc_common import topics
 from esc_common.signals import SensorSample, TruthSample
+from esc_ros.adapters import StepMessages
 from esc_ros.bag_io import BagWriter
 from esc_ros.conversions import sensor_message, step_stamp, truth_message
 
@@ -16,9 +15,6 @@ if TYPE_CHECKING:        # the plant's offline run is the caller's (no package d
     from esc_plant_sim.offline import Recording
 
 PLANT_TOPICS = (topics.CLOCK, topics.SENSORS, topics.PLANT_TRUTH)
-
-#: messages (topic, message) to write after the plant's at step k with its stamp
-StepMessages = Callable[[int, Time], list[tuple[str, object]]]
 
 
 def write_recording(rec: 'Recording', path: str | Path, period: float = 0.02,
