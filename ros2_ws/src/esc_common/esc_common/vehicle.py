@@ -90,6 +90,9 @@ class CarData:
     steering_ratio: float
     brake_gain_front: float
     brake_gain_rear: float
+    brake_build_rate: float     # Pa/s, fastest wheel-pressure build of the hydraulics
+    brake_release_rate: float   # Pa/s, fastest release
+    brake_max_pressure: float   # Pa
     driven_axle: str            # front | rear | all
     overall_ratio: float        # engine / wheel speed in the highest gear
     driveline_efficiency: float
@@ -240,6 +243,9 @@ def read_car(file: VehicleFile) -> dict[str, Any]:
         'steering_ratio': steering.number('ratio', high=100.0, **POSITIVE),
         'brake_gain_front': brakes.number('gain_front', high=1e-1, **POSITIVE),
         'brake_gain_rear': brakes.number('gain_rear', high=1e-1, **POSITIVE),
+        'brake_build_rate': brakes.number('build_rate', high=1e10, **POSITIVE),
+        'brake_release_rate': brakes.number('release_rate', high=1e10, **POSITIVE),
+        'brake_max_pressure': brakes.number('max_pressure', high=1e9, **POSITIVE),
         'driven_axle': powertrain.text('driven_axle', tuple(FRONT_DRIVE_SHARE)),
         'overall_ratio': powertrain.number('overall_ratio', 0.1, 50.0),
         'driveline_efficiency': powertrain.number('efficiency', 0.1, 1.0),

@@ -42,9 +42,6 @@ class PlantVehicle(CarData):
     air_density: float
     rolling_resistance: float
     brake_time_constant: float
-    brake_build_rate: float
-    brake_release_rate: float
-    brake_max_pressure: float
     engine_max_torque: float            # N m at the crankshaft
     engine_drag_torque: float           # N m, engine braking at zero speed
     engine_drag_torque_per_speed: float  # N m s/rad
@@ -93,9 +90,6 @@ def load_plant_vehicle(name_or_path: str | Path) -> PlantVehicle:
         air_density=body.number('air_density', 0.0, 2.0),
         rolling_resistance=body.number('rolling_resistance', 0.0, 0.2),
         brake_time_constant=brakes.number('time_constant', high=1.0, **POSITIVE),
-        brake_build_rate=brakes.number('build_rate', high=1e10, **POSITIVE),
-        brake_release_rate=brakes.number('release_rate', high=1e10, **POSITIVE),
-        brake_max_pressure=brakes.number('max_pressure', high=1e9, **POSITIVE),
         engine_max_torque=pt.number('max_torque', 0.0, 5000.0),
         engine_drag_torque=pt.number('drag_torque', 0.0, 500.0),
         engine_drag_torque_per_speed=pt.number('drag_torque_per_speed', 0.0, 10.0),

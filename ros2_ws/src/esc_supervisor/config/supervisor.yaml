@@ -22,6 +22,10 @@ supervisor:
     beta_error_on: 0.05
     beta_error_off: 0.03
     hold_time: 0.3
+    gate: output
+    moment_on: 300.0
+    moment_off: 150.0
+    rate_limited: true
     min_speed: 5.0
     max_moment: 8000.0
     rule_yaw_gain: 15000.0

@@ -60,6 +60,15 @@ class SupervisorConfig:
     beta_error_off: float = spec('|beta - beta_d| below which it may deactivate, rad', 0.0, 1.0,
                                  below='beta_error_on')
     hold_time: float = spec('time below all off thresholds before deactivating, s', 0.0, 10.0)
+    gate: str = spec("activation: 'output' (|u_0| of the MPC against moment_on / moment_off), "
+                     "'errors' (hysteresis on errors and utilisation) or 'none' (the paper: "
+                     "the MPC's moment as computed)", choices=('output', 'errors', 'none'))
+    moment_on: float = spec("gate 'output': |M_z| the controller must ask for to act, N m",
+                            0.0, 1e5)
+    moment_off: float = spec("gate 'output': below this for hold_time it stops, N m", 0.0, 1e5,
+                             below='moment_on')
+    rate_limited: bool = spec('one-step |Delta M_z| limited to what the hydraulics build or '
+                              'release in a period (the calibration\'s build / release rates)')
     min_speed: float = spec('no intervention below this v_x, m/s', 0.0, 50.0)
     max_moment: float = spec('output saturation |M_z|, N m', 0.0, 1e5)
     rule_yaw_gain: float = spec('rule_based: M_z per yaw-rate error, N m s/rad', 0.0, 1e6)
@@ -116,7 +125,12 @@ class Supervisor:
                                         vehicle.cornering_stiffness_rear, config.period)
         self.active = False
         self._quiet_time = 0.0
+        self._last_mz = 0.0
         self.last_info: StepInfo | None = None
+        # M_z per step the hydraulics can add (build) or remove (release) on a front wheel
+        per_pa = vehicle.brake_gain_front * 0.5 * vehicle.track_front / vehicle.wheel_radius
+        self.build_step = vehicle.brake_build_rate * config.period * per_pa
+        self.release_step = vehicle.brake_release_rate * config.period * per_pa
 
     def reconfigure(self, **changes) -> None:
         """Change parameters at run time (e.g. the ESC-off switch: variant='off')."""
@@ -126,6 +140,7 @@ class Supervisor:
         self.reference.reset()
         self.active = False
         self._quiet_time = 0.0
+        self._last_mz = 0.0
 
     # ---- axle quantities --------------------------------------------------------------
     def _axles(self, s: StateEstimate, t: TireEstimate
@@ -191,11 +206,19 @@ class Supervisor:
         beta_error = abs(s.beta - beta_d[0])
         utilisation = max(front.force / front.force_max if front.force_max else 1.0,
                           rear.force / rear.force_max if rear.force_max else 1.0)
-        self._update_activation(yaw_error, beta_error, utilisation)
-        if self.active:
-            mz, mode, saturation, reason = self._intervention(s, r_now, case, clamped, info)
+        if cfg.gate == 'errors':
+            self._update_activation(yaw_error, beta_error, utilisation)
+            asked = self._intervention(s, r_now, case, clamped, info) if self.active else None
+        else:
+            asked = self._intervention(s, r_now, case, clamped, info)
+            self._gate(abs(asked[0]))
+        if self.active and asked is not None:
+            mz, mode, saturation, reason = asked
         else:
             mz, mode, saturation, reason = 0.0, Mode.INACTIVE, Saturation.NONE, ''
+        if cfg.rate_limited:
+            mz = moment_step(self._last_mz, mz, self.build_step, self.release_step)
+        self._last_mz = mz
         return YawMoment(step=s.step, mz=mz, mz_desired=float(mz_d[0]),
                          yaw_rate_desired=float(r_now), beta_desired=float(beta_d[0]), mode=mode,
                          saturation=saturation, reason=reason, fy_front_max=front.force_max,
@@ -221,6 +244,19 @@ class Supervisor:
             mz = math.copysign(cfg.max_moment, mz)
             saturation, reason = Saturation.MOMENT_LIMIT, f'|M_z| limited to {cfg.max_moment:.0f} N m'
         return float(mz), mode, saturation, reason
+
+    def _gate(self, asked: float) -> None:
+        cfg = self.cfg
+        if cfg.gate == 'none':
+            self.active = True
+            return
+        if not self.active:
+            if asked >= cfg.moment_on:
+                self.active, self._quiet_time = True, 0.0
+            return
+        self._quiet_time = self._quiet_time + cfg.period if asked < cfg.moment_off else 0.0
+        if self._quiet_time >= cfg.hold_time:
+            self.active = False
 
     def _update_activation(self, yaw_error: float, beta_error: float, utilisation: float) -> None:
         cfg = self.cfg
@@ -278,6 +314,20 @@ class Supervisor:
         return YawMoment(step=step, mz=0.0, mz_desired=0.0, yaw_rate_desired=0.0,
                          beta_desired=0.0, mode=Mode.INACTIVE, saturation=saturation,
                          reason=reason)
+
+
+def moment_step(previous: float, target: float, build: float, release: float) -> float:
+    """The M_z nearest ``target`` the hydraulics reach in one period from ``previous``:
+    |M_z| grows by at most ``build`` and shrinks by at most ``release``; a reversal first
+    releases to 0, then builds the other side with what is left of the period."""
+    if previous * target < 0.0:
+        if abs(previous) > release:
+            return previous - math.copysign(release, previous)
+        left = 1.0 - abs(previous) / release
+        return math.copysign(min(abs(target), build * left), target)
+    if abs(target) >= abs(previous):
+        return math.copysign(min(abs(target), abs(previous) + build), target)
+    return math.copysign(max(abs(target), abs(previous) - release), previous)
 
 
 def yaw_rate_limit_clip(r: float, limit: float) -> float:

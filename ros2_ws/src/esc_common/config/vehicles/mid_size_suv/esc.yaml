@@ -33,6 +33,9 @@ steering:
 brakes:
   gain_front: 4.5e-4         # N m/Pa, wheel brake torque per wheel-cylinder pressure [est]
   gain_rear: 2.2e-4          # N m/Pa [est]
+  build_rate: 1.5e+7          # Pa/s, fastest pressure build of the hydraulic unit (150 bar/s) [est]
+  release_rate: 1.0e+8        # Pa/s, fastest release (1000 bar/s, ABS valve) [est]
+  max_pressure: 1.8e+7        # Pa (180 bar) [est]
 powertrain:
   driven_axle: rear
   overall_ratio: 2.7         # engine / wheel speed in the highest gear [est]
