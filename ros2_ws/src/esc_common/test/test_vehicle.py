@@ -17,8 +17,7 @@ from esc_common.vehicle import (
 
 #: what only the plant reads (plant.yaml); the ESC's calibration must not hold any of it
 PLANT_ONLY = {'roll_inertia', 'roll_damping_front', 'roll_damping_rear', 'drag_area',
-              'air_density', 'rolling_resistance', 'brake_time_constant', 'brake_build_rate',
-              'brake_release_rate', 'brake_max_pressure', 'tire', 'raw'}
+              'air_density', 'rolling_resistance', 'brake_time_constant', 'tire', 'raw'}
 
 
 def test_d_class_sedan_loads_with_paper_class_geometry():

@@ -22,10 +22,13 @@ supervisor:
     beta_error_on: 0.05
     beta_error_off: 0.03
     hold_time: 0.3
-    gate: output
-    moment_on: 300.0
-    moment_off: 150.0
-    rate_limited: true
+    gate: output                  # act on the controller's own |u_0| (errors: the former
+                                  # hysteresis on the thresholds above; none: the paper)
+    gate_on: 0.2                  # rad/s^2 of |u_0| / I_z: 463 N m on the sedan, 704 N m on
+                                  # the SUV; the SUV's MPC asks 530 N m at 0.49 g in slowly
+                                  # increasing steer, where no ESC may act
+    gate_off: 0.1
+    rate_limited: true            # one-step Delta M_z within the calibration's hydraulics
     min_speed: 5.0
     max_moment: 8000.0
     rule_yaw_gain: 15000.0

@@ -1,5 +1,22 @@
 """The supervisor (paper Sec. III-V): desired states, prediction model, closed-form MPC,
-activation with hysteresis, output saturation; and the baseline controllers.
+activation, the hydraulics' limit on M_z, output saturation; and the baseline controllers.
+
+Activation (parameter ``gate``; the paper does not say how its ESC switches on):
+- ``output`` (default): the controller is evaluated every step and acts once the moment it
+  asks for, as a yaw acceleration |u_0| / I_z, reaches ``gate_on``; it stops after
+  ``hold_time`` below ``gate_off``. Relative to I_z, so one threshold means the same on
+  every car; and each variant switches on when its own model asks, so the paper's
+  Fig. 7c "earlier actuation" of the lagged model is measurable.
+- ``errors``: hysteresis on |r - r_d|, |beta - beta_d| and axle utilisation (the same
+  instant for every variant by construction).
+- ``none``: the MPC's moment as computed, every step (the paper's formulation).
+
+The hydraulics' limit (``rate_limited``): from one period to the next |M_z| grows by at
+most what the calibration's build rate adds on a front wheel, brake_build_rate t_s K_B,f
+(t_f / 2) / R (215 N m on the sedan), and shrinks by at most the release rate's share
+(1431 N m); a reversal first releases, then builds the other side. The step that
+activates is exempt (the hydraulics then start with their own build rate and lag).
+Without it the MPC reversed M_z from -6.9 to +5.5 kN m in one step on the SUV's slalom.
 
 Variants (parameter ``variant``):
 - ``proposed``: lagged bicycle model with linearized tires (eq. 20), tracks r_d and
@@ -60,13 +77,13 @@ class SupervisorConfig:
     beta_error_off: float = spec('|beta - beta_d| below which it may deactivate, rad', 0.0, 1.0,
                                  below='beta_error_on')
     hold_time: float = spec('time below all off thresholds before deactivating, s', 0.0, 10.0)
-    gate: str = spec("activation: 'output' (|u_0| of the MPC against moment_on / moment_off), "
+    gate: str = spec("activation: 'output' (the controller's |u_0| / I_z against gate_on / gate_off), "
                      "'errors' (hysteresis on errors and utilisation) or 'none' (the paper: "
                      "the MPC's moment as computed)", choices=('output', 'errors', 'none'))
-    moment_on: float = spec("gate 'output': |M_z| the controller must ask for to act, N m",
-                            0.0, 1e5)
-    moment_off: float = spec("gate 'output': below this for hold_time it stops, N m", 0.0, 1e5,
-                             below='moment_on')
+    gate_on: float = spec("gate 'output': the controller acts once its |M_z| / I_z (the yaw "
+                          "acceleration it asks for) reaches this, rad/s^2", 0.0, 100.0)
+    gate_off: float = spec("gate 'output': below this for hold_time it stops, rad/s^2", 0.0,
+                           100.0, below='gate_on')
     rate_limited: bool = spec('one-step |Delta M_z| limited to what the hydraulics build or '
                               'release in a period (the calibration\'s build / release rates)')
     min_speed: float = spec('no intervention below this v_x, m/s', 0.0, 50.0)
@@ -126,6 +143,7 @@ class Supervisor:
         self.active = False
         self._quiet_time = 0.0
         self._last_mz = 0.0
+        self._asked = 0.0
         self.last_info: StepInfo | None = None
         # M_z per step the hydraulics can add (build) or remove (release) on a front wheel
         per_pa = vehicle.brake_gain_front * 0.5 * vehicle.track_front / vehicle.wheel_radius
@@ -206,17 +224,20 @@ class Supervisor:
         beta_error = abs(s.beta - beta_d[0])
         utilisation = max(front.force / front.force_max if front.force_max else 1.0,
                           rear.force / rear.force_max if rear.force_max else 1.0)
+        was_active = self.active
         if cfg.gate == 'errors':
             self._update_activation(yaw_error, beta_error, utilisation)
             asked = self._intervention(s, r_now, case, clamped, info) if self.active else None
         else:
             asked = self._intervention(s, r_now, case, clamped, info)
-            self._gate(abs(asked[0]))
+            self._gate(self._asked)
         if self.active and asked is not None:
             mz, mode, saturation, reason = asked
         else:
             mz, mode, saturation, reason = 0.0, Mode.INACTIVE, Saturation.NONE, ''
-        if cfg.rate_limited:
+        if cfg.rate_limited and was_active:
+            # (the step that activates asks what the MPC computed: the hydraulics start from
+            # the driver's pressure with their own build rate and lag)
             mz = moment_step(self._last_mz, mz, self.build_step, self.release_step)
         self._last_mz = mz
         return YawMoment(step=s.step, mz=mz, mz_desired=float(mz_d[0]),
@@ -238,6 +259,7 @@ class Supervisor:
             mode = Mode.UNDERSTEER if s.yaw_rate * (r_now - s.yaw_rate) > 0.0 else Mode.OVERSTEER
         else:
             mode = Mode.UNDERSTEER if case is ds.Case.UNDERSTEER else Mode.OVERSTEER
+        self._asked = abs(mz)                     # what the gate judges: before saturation
         saturation, reason = (Saturation.FORCE_LIMIT, 'wanted axle force clamped') if clamped \
             else (Saturation.NONE, '')
         if abs(mz) > cfg.max_moment:
@@ -251,10 +273,11 @@ class Supervisor:
             self.active = True
             return
         if not self.active:
-            if asked >= cfg.moment_on:
+            if asked >= cfg.gate_on * self.v.yaw_inertia:
                 self.active, self._quiet_time = True, 0.0
             return
-        self._quiet_time = self._quiet_time + cfg.period if asked < cfg.moment_off else 0.0
+        quiet = asked < cfg.gate_off * self.v.yaw_inertia
+        self._quiet_time = self._quiet_time + cfg.period if quiet else 0.0
         if self._quiet_time >= cfg.hold_time:
             self.active = False
 

@@ -1,5 +1,6 @@
-"""Supervisor behaviour: desired states (eq. 22-23), activation with hysteresis, the
-safe output on invalid input, the ESC-off variant."""
+"""Supervisor behaviour: desired states (eq. 22-23), the activation gates (on the
+controller's output, on errors with hysteresis, none), the hydraulics' limit on the
+one-step change of M_z, the safe output on invalid input, the ESC-off variant."""
 from dataclasses import replace
 import math
 
@@ -11,7 +12,7 @@ from esc_common.config import load_config
 from esc_common.signals import Mode, Saturation, StateEstimate, StateStatus, TireEstimate
 from esc_common.vehicle import load_vehicle
 from esc_supervisor import desired_states as ds
-from esc_supervisor.supervisor import Supervisor, SupervisorConfig
+from esc_supervisor.supervisor import Supervisor, SupervisorConfig, moment_step
 
 VEHICLE = load_vehicle('d_class_sedan')
 
@@ -91,8 +92,8 @@ def test_tire_parameters_out_of_range_are_refused():
     assert out.mz == 0.0 and out.saturation == Saturation.INVALID_INPUT and 'mu 7.000' in out.reason
 
 
-def test_activation_has_hysteresis():
-    cfg = config()
+def test_error_gate_has_hysteresis():
+    cfg = config(gate='errors')
     sup = Supervisor(VEHICLE, cfg)
     calm = state()
     assert sup.step(calm, TIRES).mode == Mode.INACTIVE
@@ -108,6 +109,57 @@ def test_activation_has_hysteresis():
         assert sup.active, k
         sup.step(calm, TIRES)
     assert not sup.active
+
+
+def test_output_gate_acts_on_what_the_controller_asks():
+    cfg = config(gate='output')
+    sup = Supervisor(VEHICLE, cfg)
+    assert sup.step(state(), TIRES).mz == 0.0 and not sup.active     # asks nothing
+    out = sup.step(state(yaw_rate=0.5), TIRES)
+    assert sup.active and abs(out.mz) >= cfg.gate_on * VEHICLE.yaw_inertia
+    steps = int(math.ceil(cfg.hold_time / cfg.period))
+    for k in range(steps):                       # asks less than gate_off: stops after hold_time
+        assert sup.active, k
+        sup.step(state(), TIRES)
+    assert not sup.active
+
+
+def test_no_gate_is_the_mpc_as_computed():
+    sup = Supervisor(VEHICLE, config(gate='none', rate_limited=False))
+    out = sup.step(state(yaw_rate=0.02), TIRES)          # a small error: a small moment, at once
+    assert sup.active and 0.0 < abs(out.mz) < config().gate_on * VEHICLE.yaw_inertia
+
+
+def test_moment_step_follows_the_hydraulics():
+    build, release = 200.0, 1500.0
+    assert moment_step(0.0, 1000.0, build, release) == 200.0            # builds at most 200
+    assert moment_step(-900.0, -2000.0, build, release) == -1100.0
+    assert moment_step(1000.0, 100.0, build, release) == 100.0          # releases up to 1500
+    assert moment_step(3000.0, 0.0, build, release) == 1500.0
+    assert moment_step(3000.0, -3000.0, build, release) == 1500.0      # reversal: release first
+    # 600 released in 0.4 of the period, 0.6 of the period left to build the other side
+    assert moment_step(600.0, -3000.0, build, release) == pytest.approx(-120.0)
+    assert moment_step(500.0, 500.0, build, release) == 500.0
+
+
+def test_one_step_change_of_mz_is_what_the_hydraulics_realise():
+    """After activation (whose first step may jump, like a pre-filled circuit) |Delta M_z|
+    per step stays within the calibration's build and release rates, even at a reversal."""
+    cfg = config()
+    sup = Supervisor(VEHICLE, cfg)
+    per_pa = VEHICLE.brake_gain_front * 0.5 * VEHICLE.track_front / VEHICLE.wheel_radius
+    build = VEHICLE.brake_build_rate * cfg.period * per_pa
+    release = VEHICLE.brake_release_rate * cfg.period * per_pa
+    assert build == pytest.approx(214.6, abs=0.1)          # 150 bar/s on a front wheel
+    out = [sup.step(state(yaw_rate=0.6), TIRES).mz]
+    out += [sup.step(state(yaw_rate=0.6), TIRES).mz for _ in range(20)]
+    out += [sup.step(state(yaw_rate=-0.6), TIRES).mz for _ in range(40)]
+    steps = np.diff(out)
+    assert out[0] != 0.0 and np.all(np.abs(steps) <= release + build + 1e-9)
+    grows = np.abs(out[1:]) > np.abs(out[:-1])
+    same_sign = np.sign(out[1:]) == np.sign(out[:-1])
+    assert np.all(np.abs(steps[grows & same_sign]) <= build + 1e-9)
+    assert np.sign(out[-1]) == -np.sign(out[0])            # it did reverse
 
 
 def test_moment_is_saturated_with_reason():
