@@ -46,16 +46,17 @@ def lockstep_with_faults(tmp_path, faults: list[dict]):
 
 
 def test_sensor_fault_is_substituted_flagged_and_equal_offline(tmp_path):
-    """Yaw rate NaN at 3.0-3.5 s (ESC braking in the turn): the estimator substitutes it,
-    says so in the state and the diagnostics, the ESC keeps acting; bus == offline."""
-    faults = [{'channel': 'yaw_rate', 'kind': 'dropout', 'start_s': 3.0, 'end_s': 3.5}]
+    """Yaw rate NaN at 4.2-4.7 s (ESC braking in the turn while the driver brakes): the
+    estimator substitutes it, says so in the state and the diagnostics, the ESC keeps
+    acting; bus == offline."""
+    faults = [{'channel': 'yaw_rate', 'kind': 'dropout', 'start_s': 4.2, 'end_s': 4.7}]
     bag, summary, offline = lockstep_with_faults(tmp_path, faults)
     assert summary['lockstep_timeouts'] == 0 and not summary['spin_out']
     state = bag_series(bag, topics.VEHICLE_STATE, ('status', 'sensor_faults'))
-    fault = (state['step'] >= 150) & (state['step'] < 175)
+    fault = (state['step'] >= 210) & (state['step'] < 235)
     assert np.all(state['sensor_faults'][fault] & BIT['yaw_rate'])
     assert np.all(state['status'][fault] == STATUS_DEGRADED)
-    assert np.all(state['sensor_faults'][state['step'] > 175 + 20] == 0)      # believed again
+    assert np.all(state['sensor_faults'][state['step'] > 235 + 20] == 0)      # believed again
     brakes = bag_series(bag, topics.BRAKE_COMMAND, ('pressure', 'esc_pressure', 'safe_state'))
     assert np.any(brakes['esc_pressure'][fault] > 0.0) and not brakes['safe_state'].any()
     estimator = diagnostics(bag, 'esc_estimators: estimator')
