@@ -7,8 +7,6 @@ coordinator:
     period: 0.02
     slip_limit: 0.2
     abs_slip_threshold: 0.15
-    abs_release_rate: 1.5e+8
     abs_recovery_rate: 5.0e+6
-    max_pressure: 1.6e+7
-    max_rate: 3.0e+7
+    # pressure limit, build and release rates: the car's esc.yaml (brakes section)
     min_moment: 50.0

@@ -2,7 +2,10 @@
 
 Per step: the driver-only slip of each wheel (from the master-cylinder pressure), the
 optimal allocation of M_z (allocation.py, eq. 34-37), pressures by eq. 38 added on top of
-the driver's, slip limiting, then pressure and rate limits. The output is never NaN,
+the driver's with the ESC's share built and released at the hydraulic unit's rates (the
+driver's pressure passes as the master cylinder gives it), the unit's pressure limit, then
+slip limiting, which releases at the unit's release rate (all from the ESC calibration's
+``brakes`` section, so no configured rate overrides the slip limiter). The output is never NaN,
 never negative and never above the maximum pressure. On invalid input it is the safe
 state: no ESC pressure, ``safe_state`` set with the reason, and the driver's pressure as
 the targets (the plant's passive hydraulics apply the true master-cylinder pressure in
@@ -28,10 +31,7 @@ class CoordinatorConfig:
     period: float = spec('control period, s', 0.001, 1.0)
     slip_limit: float = spec('largest braking slip the allocation may ask for', 0.01, 1.0)
     abs_slip_threshold: float = spec('slip beyond which the slip limiter releases', 0.01, 1.0)
-    abs_release_rate: float = spec('slip limiter pressure release, Pa/s', 0.0, 1e10)
     abs_recovery_rate: float = spec('slip limiter cap recovery, Pa/s', 0.0, 1e10)
-    max_pressure: float = spec('highest wheel pressure commanded, Pa', 0.0, 1e8)
-    max_rate: float = spec('largest change of a wheel target per second, Pa/s', 0.0, 1e10)
     min_moment: float = spec('|M_z| below which no ESC pressure is built, N m', 0.0, 1e5)
 
 
@@ -41,8 +41,13 @@ class Coordinator:
         self.cfg = config
         self.x, self.y = positions(vehicle)
         self.kb = np.array(vehicle.brake_gains)
-        self.limiter = SlipLimiter(config.abs_slip_threshold, config.abs_release_rate,
-                                   config.abs_recovery_rate, config.max_pressure, config.period)
+        # the hydraulic unit's limits, from the ESC's calibration: the highest pressure, and
+        # per period the largest build and release (the slip limiter releases at the latter)
+        self.max_pressure = vehicle.brake_max_pressure
+        self.build_step = vehicle.brake_build_rate * config.period
+        self.release_step = vehicle.brake_release_rate * config.period
+        self.limiter = SlipLimiter(config.abs_slip_threshold, vehicle.brake_release_rate,
+                                   config.abs_recovery_rate, self.max_pressure, config.period)
         self.previous: np.ndarray | None = None
         self.last_allocation = None
 
@@ -111,7 +116,7 @@ class Coordinator:
              measured: np.ndarray) -> BrakeTargets:
         cfg = self.cfg
         reason = self._invalid_input(command, s, t, driver, measured)
-        driver = min(max(float(driver), 0.0), cfg.max_pressure) if math.isfinite(driver) else 0.0
+        driver = min(max(float(driver), 0.0), self.max_pressure) if math.isfinite(driver) else 0.0
         base = np.full(4, driver)
         if reason:
             self.reset()
@@ -125,13 +130,14 @@ class Coordinator:
             wanted = -result.fx * self.v.wheel_radius / self.kb
             esc = np.clip(wanted - driver, 0.0, None)
             esc[[i for i in range(4) if i not in result.wheels]] = 0.0
-        target = np.clip(base + esc, 0.0, cfg.max_pressure)
-        target, limited = self.limiter.apply(target, s.slip_ratio, np.asarray(measured, float))
         if self.previous is not None:
-            step = cfg.max_rate * cfg.period
-            target = np.clip(target, self.previous - step, self.previous + step)
-        target = np.clip(target, 0.0, cfg.max_pressure)
-        self.previous = target.copy()
+            # the hydraulic unit builds and releases the ESC's share at its rates; the
+            # driver's pressure reaches the wheels as the master cylinder gives it
+            esc = np.clip(esc, self.previous - self.release_step, self.previous + self.build_step)
+        esc = np.clip(esc, 0.0, None)
+        self.previous = esc.copy()
+        target = np.clip(base + esc, 0.0, self.max_pressure)
+        target, limited = self.limiter.apply(target, s.slip_ratio, np.asarray(measured, float))
         return BrakeTargets(step=command.step, pressure=target, esc_pressure=esc,
                             driver_pressure=driver, slip_limited=limited,
                             master_relative=bool(s.sensor_faults & BIT['master_cylinder_pressure']))

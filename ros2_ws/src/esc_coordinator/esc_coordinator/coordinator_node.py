@@ -73,7 +73,7 @@ class CoordinatorNode(EscNode):
         with self.watch:
             self.core.reset()
             driver = sensors.master_cylinder_pressure
-            driver = min(max(driver, 0.0), self.core.cfg.max_pressure) if np.isfinite(driver) else 0.0
+            driver = min(max(driver, 0.0), self.core.max_pressure) if np.isfinite(driver) else 0.0
             targets = BrakeTargets(step=step, pressure=np.full(4, driver),
                                    esc_pressure=np.zeros(4), driver_pressure=driver,
                                    safe_state=True, reason=reason)

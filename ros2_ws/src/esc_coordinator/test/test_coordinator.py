@@ -112,7 +112,7 @@ def test_delivered_moment_matches_the_plant_force_balance(request_mz):
                           fz=tuple(truth.fz))
     state = replace(state, slip_ratio=truth.slip_ratio.copy(), fx=truth.fx.copy())
     tires = replace(TIRES, c_front=2 * 60500.0, c_rear=2 * 52400.0, mu=0.85)
-    coordinator = Coordinator(VEHICLE, replace(CFG, max_rate=1e12))
+    coordinator = Coordinator(replace(VEHICLE, brake_build_rate=1e12, brake_release_rate=1e12), CFG)
     out = coordinator.step(command(request_mz), state, tires, 0.0, np.zeros(4))
     assert not coordinator.last_allocation.saturated
     baseline = _settled_yaw_moment(plant, np.zeros(4))
@@ -148,7 +148,34 @@ def test_output_is_never_nan_negative_or_over_the_limit():
         tires = replace(TIRES, mu=float(rng.uniform(0.05, 1.5)))
         out = coordinator.step(command(mz, k), state, tires, driver, rng.uniform(0, 2e7, 4))
         assert np.all(np.isfinite(out.pressure))
-        assert np.all(out.pressure >= 0.0) and np.all(out.pressure <= CFG.max_pressure)
+        assert np.all(out.pressure >= 0.0) and np.all(out.pressure <= VEHICLE.brake_max_pressure)
+
+
+def test_limits_are_the_calibrations_hydraulics():
+    """The pressure limit and the build / release rates are the ESC calibration's: the
+    ESC's share builds and releases at them, the driver's pressure passes as the master
+    cylinder gives it, and the slip limiter releases at the release rate, which no
+    build-rate limit overrides (it used to: 100 bar, the limiter asking 70, 94 bar sent)."""
+    coordinator = Coordinator(VEHICLE, CFG)
+    build = VEHICLE.brake_build_rate * CFG.period
+    release = VEHICLE.brake_release_rate * CFG.period
+    rolling = turning_state()
+    driver = 100e5
+    out = coordinator.step(command(0.0), rolling, TIRES, driver, np.full(4, driver))
+    assert np.all(out.pressure == driver)
+    locking = replace(rolling, slip_ratio=np.array([-0.3, 0.0, 0.0, 0.0]))
+    out = coordinator.step(command(0.0, 1), locking, TIRES, driver, np.full(4, driver))
+    assert out.slip_limited[0] and out.pressure[0] == pytest.approx(driver - release)
+    assert np.all(out.pressure[1:] == driver)
+    out = coordinator.step(command(0.0, 2), rolling, TIRES, 150e5, np.full(4, driver))
+    assert np.all(out.pressure[1:] == 150e5)                 # the driver's step passes at once
+    shares = [coordinator.step(command(-4000.0, k), rolling, TIRES, 0.0, np.zeros(4)).esc_pressure
+              for k in range(3, 40)]
+    growth = np.diff(np.array(shares), axis=0)
+    assert np.max(shares) > 0.0 and np.all(growth <= build + 1e-6)
+    out = coordinator.step(command(0.0, 40), rolling, TIRES, 1e9, np.full(4, 2e7))
+    assert np.all(out.pressure <= VEHICLE.brake_max_pressure)
+    assert out.pressure[1] == VEHICLE.brake_max_pressure
 
 
 def test_invalid_input_gives_the_drivers_pressure():

@@ -15,7 +15,8 @@ figure of the table is computed from the bags, against the fault-free run's bag:
 - opposite M_z: from the fault's start to 1 s after its end (later the two runs are on
   different paths and the recovery measure applies), the largest |M_z| of a step whose
   M_z has the opposite sign of the fault-free run's in that step (limit 200 N m);
-- pressures: every commanded wheel pressure finite, >= 0 and <= max_pressure;
+- pressures: every commanded wheel pressure finite, >= 0 and <= the calibration's
+  brake_max_pressure;
 - driver pressure delivered: steps where a wheel's applied pressure (the command, plus the
   true master cylinder's difference for a master-relative command) is below the true
   master-cylinder pressure (by more than 0.5 bar) while the wheel's true slip has not
@@ -45,6 +46,7 @@ import numpy as np
 from esc_common import metrics, topics
 from esc_common.config import load_config
 from esc_common.signals import BIT
+from esc_common.vehicle import load_vehicle
 from esc_coordinator.coordinator import CoordinatorConfig
 from esc_evaluation.runs import execute, vehicle_names
 from esc_plant_sim.scenario import load_scenario
@@ -148,8 +150,10 @@ def _by_step(series: dict[str, np.ndarray], name: str, steps: int, fill: float) 
     return out
 
 
-def evaluate(case: Case, run: Series, clean: Series, coordinator: CoordinatorConfig) -> dict:
-    """The table row of one case (see the module docstring for each figure)."""
+def evaluate(case: Case, run: Series, clean: Series, coordinator: CoordinatorConfig,
+             max_pressure: float) -> dict:
+    """The table row of one case (see the module docstring for each figure);
+    ``max_pressure``: the ESC calibration's hydraulic limit, Pa."""
     n = len(run.time)
     peak = math.degrees(metrics.peak_abs_beta(run.beta, run.vx, run.vy))
     clean_peak = math.degrees(metrics.peak_abs_beta(clean.beta, clean.vx, clean.vy))
@@ -162,7 +166,7 @@ def evaluate(case: Case, run: Series, clean: Series, coordinator: CoordinatorCon
     safe = _by_step(run.brakes, 'safe_state', n, 1.0) > 0.5      # no command: plant uses master
     commanded = pressure[~safe]
     pressures_ok = bool(np.all(np.isfinite(commanded)) and np.all(commanded >= 0.0)
-                        and np.all(commanded <= coordinator.max_pressure))
+                        and np.all(commanded <= max_pressure))
     slipping = np.zeros_like(run.slip, dtype=bool)
     for k in range(n):
         slipping[k] = np.any(run.slip[max(0, k - 25):k + 1] < -coordinator.abs_slip_threshold, axis=0)
@@ -271,6 +275,7 @@ def run_suite(cases: list[Case], out: Path, bus: bool = False, domain: int = 0,
         shutil.rmtree(bags)
     bags.mkdir(parents=True)
     coordinator = load_config(CoordinatorConfig, 'esc_coordinator', 'coordinator.yaml', 'coordinator')
+    max_pressure = load_vehicle(vehicle or load_scenario(SCENARIO).vehicle).brake_max_pressure
     clean = read(execute(SCENARIO, 'proposed', {}, bags / 'fault_free', bus, domain, vehicle,
                          plant_vehicle))
     clean_spins = metrics.spun_out(clean.beta, clean.vx, clean.vy)
@@ -279,7 +284,7 @@ def run_suite(cases: list[Case], out: Path, bus: bool = False, domain: int = 0,
     for i, case in enumerate(cases, 1):
         bag = execute(SCENARIO, 'proposed', {'faults': [case.fault()]}, bags / case.name, bus, domain,
                       vehicle, plant_vehicle)
-        row = evaluate(case, read(bag), clean, coordinator)
+        row = evaluate(case, read(bag), clean, coordinator, max_pressure)
         row['misses'] = passes(row, clean_spins)
         rows.append(row)
         print(f'[fault_table] {i}/{len(cases)} {case.name}: '

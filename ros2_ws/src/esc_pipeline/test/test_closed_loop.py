@@ -91,7 +91,7 @@ def test_low_mu_tracking_with_less_moment():
         beta_d = run.series(lambda o: o.command.beta_desired)
         return np.sqrt(np.mean((beta - beta_d) ** 2))
     # both keep beta near beta_d; the proposed no longer nearer than the conventional since
-    # the output gate (RMS beta - beta_d 0.84 vs 0.75 deg; 0.82 vs 1.00 with the error gate)
+    # the output gate (RMS beta - beta_d 0.85 vs 0.74 deg; 0.82 vs 1.00 with the error gate)
     assert max(beta_tracking('proposed'), beta_tracking('conventional')) < math.radians(1.0)
     assert proposed['peak_abs_beta_deg'] < 6.0                       # no excessive side slip
 
