@@ -9,11 +9,11 @@ rosbag2_bagfile_information:
   files:
   - duration:
       nanoseconds: 8000000000
-    message_count: 3288
+    message_count: 3285
     path: high_mu_proposed.mcap
     starting_time:
       nanoseconds_since_epoch: 0
-  message_count: 3288
+  message_count: 3285
   relative_file_paths:
   - high_mu_proposed.mcap
   ros_distro: jazzy
@@ -197,7 +197,7 @@ rosbag2_bagfile_information:
       serialization_format: cdr
       type: esc_interfaces/msg/BrakeCommand
       type_description_hash: RIHS01_bdde6676862623744ee4178488ec179cf3ad4106021b659a4f2ad9629389d34a
-  - message_count: 80
+  - message_count: 77
     topic_metadata:
       name: /diagnostics
       offered_qos_profiles:

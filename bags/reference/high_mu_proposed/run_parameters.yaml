@@ -6,11 +6,11 @@ variant: proposed
 mode: lockstep
 time_scale: 1.0
 ros_domain_id: 42
-git_commit: 939658fd99d6bdc30dfc1f5991000f92d9895662
-git_describe: 939658f
+git_commit: d9e0668feb17f66a44832c6f29687094343168c2
+git_describe: d9e0668
 nodes:
   recorder:
-    output: /tmp/tmp.IToJLq28mq/high_mu_proposed
+    output: /tmp/tmp.U58lIkhYcO/high_mu_proposed
     strict_parameters: true
   estimator:
     use_sim_time: true
@@ -40,7 +40,7 @@ nodes:
     time_scale: 1.0
     scenario_overrides: ''
     wait_for_controller: true
-    summary_path: /tmp/run_stack_k6qowi5h/plant_summary.json
+    summary_path: /tmp/run_stack_yb9hsuic/plant_summary.json
     wait_for_subscribers: 3
     strict_parameters: true
 exit_codes:
@@ -57,8 +57,8 @@ plant_summary:
   faults: none
   steps: 401
   sim_time_s: 8.0
-  wall_time_s: 2.351934790996893
-  real_time_factor: 3.4014548492686374
+  wall_time_s: 2.0543514899982256
+  real_time_factor: 3.8941729489567094
   published:
     /clock: 401
     esc/sensors: 401
@@ -72,4 +72,4 @@ plant_summary:
   rejected_commands: 0
   safe_state_steps: 0
   invalid_brake_targets: 0
-  sample_publish_ms_mean: 1.1982618504006588
+  sample_publish_ms_mean: 1.1651583465975721
