@@ -32,8 +32,8 @@ Variants (parameter ``variant``):
 
 Weights: Q = P = diag(q_beta, 0, q_r, 0) (4 states) or diag(q_beta, q_r) (2 states), R.
 The Table I exponent is unreadable in the scan; the default is 10^8 (Q = diag(1, 0, 7, 0)
-1e8): at 22 m/s a 0.1 rad/s yaw-rate error then asks about 900 N m at once (10^7 gives
-about 100 N m, too little to matter; 10^9 about 4000 N m, the actuator range). It is a
+1e8): straight at 22 m/s with a 0.1 rad/s yaw-rate error the proposed MPC's first move
+asks 1063 N m (10^7: 141 N m, below the activation gate; 10^9: 4272 N m). It is a
 parameter, ``weight_exponent``.
 """
 from dataclasses import dataclass, replace

@@ -130,6 +130,18 @@ def test_no_gate_is_the_mpc_as_computed():
     assert sup.active and 0.0 < abs(out.mz) < config().gate_on * VEHICLE.yaw_inertia
 
 
+@pytest.mark.parametrize('exponent, low, high', [(7.0, 100.0, 200.0), (8.0, 1000.0, 1100.0),
+                                                 (9.0, 4200.0, 4350.0)])
+def test_weight_exponent_sets_what_a_yaw_error_asks(exponent, low, high):
+    """The documented design figure: straight at 22 m/s with a 0.1 rad/s yaw-rate error the
+    first move asks 141 / 1063 / 4272 N m at 10^7 / 10^8 / 10^9 (10^7 stays below the
+    gate, so it never acts on such an error)."""
+    cfg = config(weight_exponent=exponent, gate='none', rate_limited=False)
+    asked = abs(Supervisor(VEHICLE, cfg).step(state(vx=22.0, yaw_rate=0.1), TIRES).mz)
+    assert low <= asked <= high
+    assert (asked < config().gate_on * VEHICLE.yaw_inertia) == (exponent < 8.0)
+
+
 def test_moment_step_follows_the_hydraulics():
     build, release = 200.0, 1500.0
     assert moment_step(0.0, 1000.0, build, release) == 200.0            # builds at most 200
