@@ -51,6 +51,9 @@ def saturation_case(front: AxleState, rear: AxleState, threshold: float) -> Case
     return Case.UNDERSTEER if use_f >= use_r else Case.OVERSTEER
 
 
+FORCE_TOLERANCE = 1e-9      # relative: a wanted force this close to the maximum is at it
+
+
 def desired(case: Case, r_d, direction, vx: float, delta: float, mass: float, lf: float,
             lr: float, front: AxleState, rear: AxleState, beta_ref) -> Desired:
     """beta_d and M_z,d for arrays r_d (with the turn ``direction`` and ``beta_ref`` of
@@ -62,13 +65,19 @@ def desired(case: Case, r_d, direction, vx: float, delta: float, mass: float, lf
     if case is Case.UNDERSTEER:
         fyf = direction * front.force_max
         wanted = centripetal - fyf                                          # eq. 22
-        alpha, clamped = brush_tire.slip_angle_for_force_array(wanted, rear.c, rear.mu, rear.fz,
-                                                               rear.force_max)
+        alpha, _ = brush_tire.slip_angle_for_force_array(wanted, rear.c, rear.mu, rear.fz,
+                                                         rear.force_max)
         fyr = np.clip(wanted, -rear.force_max, rear.force_max)
-        return Desired(-alpha + lr * r_d / vx, -lf * fyf + lr * fyr, bool(clamped.any()))
+        return Desired(-alpha + lr * r_d / vx, -lf * fyf + lr * fyr, beyond(wanted, rear))
     fyr = direction * rear.force_max
     wanted = centripetal - fyr                                              # eq. 23
-    alpha, clamped = brush_tire.slip_angle_for_force_array(wanted, front.c, front.mu, front.fz,
-                                                           front.force_max)
+    alpha, _ = brush_tire.slip_angle_for_force_array(wanted, front.c, front.mu, front.fz,
+                                                     front.force_max)
     fyf = np.clip(wanted, -front.force_max, front.force_max)
-    return Desired(delta - alpha - lf * r_d / vx, -lf * fyf + lr * fyr, bool(clamped.any()))
+    return Desired(delta - alpha - lf * r_d / vx, -lf * fyf + lr * fyr, beyond(wanted, front))
+
+
+def beyond(wanted: np.ndarray, axle: AxleState) -> bool:
+    """Whether a wanted force exceeds the axle's maximum by more than rounding (r_d on the
+    eq. 21 limit asks for exactly the maximum, give or take 1e-12 N)."""
+    return bool(np.any(np.abs(wanted) > axle.force_max * (1.0 + FORCE_TOLERANCE)))

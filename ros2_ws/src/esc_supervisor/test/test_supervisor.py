@@ -63,6 +63,22 @@ def test_oversteer_desired_states_follow_eq_23_and_clamp():
     assert d.mz[1] == pytest.approx(-1.11 * 7000.0 + 1.67 * 5000.0)
 
 
+def test_force_at_the_limit_is_not_clamped():
+    """r_d on the eq. 21 limit asks the other axle for exactly its maximum: give or take
+    rounding that is not a FORCE_LIMIT saturation (it used to flicker on +-9e-13 N)."""
+    front = ds.AxleState(force=7000.0, force_max=7200.0, c=110000.0, mu=0.85, fz=9000.0)
+    rear = ds.AxleState(force=3000.0, force_max=5000.0, c=100000.0, mu=0.85, fz=6000.0)
+    m, vx = 1530.0, 20.0
+    limit = (front.force_max + rear.force_max) / (m * vx)
+    for r_d in (limit * (1.0 - 1e-15), limit, limit * (1.0 + 1e-15)):
+        d = ds.desired(ds.Case.UNDERSTEER, np.array([r_d]), np.array([1.0]), vx, 0.05, m, 1.11,
+                       1.67, front, rear, np.array([0.0]))
+        assert not d.clamped
+    d = ds.desired(ds.Case.UNDERSTEER, np.array([1.01 * limit]), np.array([1.0]), vx, 0.05, m,
+                   1.11, 1.67, front, rear, np.array([0.0]))
+    assert d.clamped
+
+
 def test_neither_case_uses_the_reference_model():
     front = ds.AxleState(1000.0, 7000.0, 110000.0, 0.85, 9000.0)
     rear = ds.AxleState(1000.0, 5000.0, 100000.0, 0.85, 6000.0)
