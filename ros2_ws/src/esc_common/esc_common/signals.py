@@ -149,6 +149,7 @@ class BrakeTargets:
     reason: str = ''                # why the safe state
     master_relative: bool = False   # driver_pressure is an estimate: the hydraulics apply
                                     # pressure + (true master-cylinder - driver_pressure)
+    allocation_saturated: bool = False  # the wheels could not deliver |M_z| (eq. 34-37)
 
     @property
     def esc_active(self) -> bool:

@@ -123,10 +123,12 @@ class Coordinator:
             return BrakeTargets(step=command.step, pressure=base, esc_pressure=np.zeros(4),
                                 driver_pressure=driver, safe_state=True, reason=reason)
         esc = np.zeros(4)
+        saturated = False
         if abs(command.mz) >= cfg.min_moment:
             model = self.wheel_model(s, t, driver)
             result = allocate(model, command.mz, cfg.slip_limit)
             self.last_allocation = result
+            saturated = bool(result.saturated)
             wanted = -result.fx * self.v.wheel_radius / self.kb
             esc = np.clip(wanted - driver, 0.0, None)
             esc[[i for i in range(4) if i not in result.wheels]] = 0.0
@@ -140,4 +142,5 @@ class Coordinator:
         target, limited = self.limiter.apply(target, s.slip_ratio, np.asarray(measured, float))
         return BrakeTargets(step=command.step, pressure=target, esc_pressure=esc,
                             driver_pressure=driver, slip_limited=limited,
-                            master_relative=bool(s.sensor_faults & BIT['master_cylinder_pressure']))
+                            master_relative=bool(s.sensor_faults & BIT['master_cylinder_pressure']),
+                            allocation_saturated=saturated)

@@ -123,9 +123,13 @@ def test_delivered_moment_matches_the_plant_force_balance(request_mz):
 def test_saturates_without_oscillation():
     coordinator = Coordinator(VEHICLE, CFG)
     state = turning_state()
-    outputs = [coordinator.step(command(60000.0, k), state, TIRES, 0.0, np.zeros(4)).pressure
+    targets = [coordinator.step(command(60000.0, k), state, TIRES, 0.0, np.zeros(4))
                for k in range(40)]
+    outputs = [t.pressure for t in targets]
     assert coordinator.last_allocation.saturated
+    assert all(t.allocation_saturated for t in targets)          # and BrakeCommand says so
+    small = coordinator.step(command(500.0, 40), state, TIRES, 0.0, np.zeros(4))
+    assert not small.allocation_saturated
     final = outputs[-1]
     for p in outputs[-15:]:
         assert np.array_equal(p, final)

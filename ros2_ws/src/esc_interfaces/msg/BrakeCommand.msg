@@ -1,5 +1,5 @@
 # Wheel brake pressure targets from the coordinator (paper Sec. VI, eq. 38).
-uint16 VERSION=3
+uint16 VERSION=4                # 4: allocation_saturated
 uint8 FL=0
 uint8 FR=1
 uint8 RL=2
@@ -10,7 +10,8 @@ uint16 version
 uint64 step
 
 float64[4] pressure             # Pa, target wheel pressure: driver + ESC, after slip limiting
-float64[4] esc_pressure         # Pa, ESC share before slip limiting
+float64[4] esc_pressure         # Pa, ESC share at the hydraulics' build / release rates, before
+                                # slip limiting
 float64 driver_pressure         # Pa, master-cylinder pressure the targets include
 bool[4] slip_limited            # wheel pressure reduced by the slip limiter
 bool esc_active                 # any ESC pressure requested
@@ -20,3 +21,5 @@ bool safe_state                 # no usable input for this step (missing in time
 bool master_relative            # driver_pressure is the ESC's estimate (its master-cylinder
                                 # sensor is faulty): the plant applies pressure +
                                 # (true master-cylinder pressure - driver_pressure)
+bool allocation_saturated       # the allocation could not deliver |M_z|: every wheel it may
+                                # use at its slip limit (the delivered moment is less)

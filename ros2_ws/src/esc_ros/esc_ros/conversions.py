@@ -175,13 +175,15 @@ def brakes_from_msg(msg: BrakeCommand) -> BrakeTargets:
                         esc_pressure=np.array(msg.esc_pressure, dtype=float),
                         driver_pressure=float(msg.driver_pressure),
                         slip_limited=np.array(msg.slip_limited, dtype=bool),
-                        safe_state=bool(msg.safe_state), master_relative=bool(msg.master_relative))
+                        safe_state=bool(msg.safe_state), master_relative=bool(msg.master_relative),
+                        allocation_saturated=bool(msg.allocation_saturated))
 
 
 def brakes_to_msg(b: BrakeTargets, stamp: Time) -> BrakeCommand:
     msg = BrakeCommand(version=BrakeCommand.VERSION, step=int(b.step),
                        driver_pressure=float(b.driver_pressure), esc_active=b.esc_active,
-                       safe_state=bool(b.safe_state), master_relative=bool(b.master_relative))
+                       safe_state=bool(b.safe_state), master_relative=bool(b.master_relative),
+                       allocation_saturated=bool(b.allocation_saturated))
     msg.header.stamp = stamp
     msg.pressure = np.asarray(b.pressure, dtype=float)
     msg.esc_pressure = np.asarray(b.esc_pressure, dtype=float)
