@@ -196,7 +196,7 @@ rosbag2_bagfile_information:
         reliability: reliable
       serialization_format: cdr
       type: esc_interfaces/msg/BrakeCommand
-      type_description_hash: RIHS01_bdde6676862623744ee4178488ec179cf3ad4106021b659a4f2ad9629389d34a
+      type_description_hash: RIHS01_566ec32a00cabec49d7eb472b4e57f7f23462269aa9607b8fada69be459a8f4d
   - message_count: 77
     topic_metadata:
       name: /diagnostics
