@@ -132,7 +132,7 @@ def test_killed_and_restarted_supervisor(tmp_path):
     time_scale = 0.5
     with isolated_domain() as domain, ProcessSupervisor(tmp_path / 'logs') as sup:
         bag = realtime_stack(tmp_path, sup, domain, HIGH, time_scale)
-        time.sleep(2.2 / time_scale)                  # sim 2.2 s: the ESC acts from 1.7 s on
+        time.sleep(2.2 / time_scale)                  # sim 2.2 s: the ESC acts from 1.4 s on
         sup.processes['supervisor'].required = False
         sup.processes['supervisor'].process.kill()
         time.sleep(1.0)
@@ -148,11 +148,12 @@ def test_killed_and_restarted_supervisor(tmp_path):
     assert np.all(brakes['esc_pressure'][safe] == 0.0)
     assert np.all(brakes['pressure'][safe] == brakes['driver_pressure'][safe][:, None])
     # the outage: the longest run of safe-state steps (a loaded machine may add short
-    # ones when an input misses the coordinator's 0.1 s timeout), after the kill, and at
-    # least as long as the 1 s of wall time the supervisor was surely down
+    # ones when an input misses the coordinator's 0.1 s timeout), after the ESC had begun
+    # to brake (the kill's sim time depends on when the plant started), and at least as
+    # long as the 1 s of wall time the supervisor was surely down
     edges = np.flatnonzero(np.diff(np.r_[0, safe.astype(int), 0]))
     first, end = max(zip(edges[::2], edges[1::2], strict=True), key=lambda run: run[1] - run[0])
-    assert first > 100 and end - first >= 1.0 * 50 * time_scale
+    assert np.any(brakes['esc_pressure'][:first] > 0.0) and end - first >= 1.0 * 50 * time_scale
     coordinator = _diagnostics(bag, 'esc_coordinator: coordinator')
     assert any(level == 2 and 'no yaw-moment command' in message for level, message, _ in coordinator)
     # the supervisor is back: the coordinator has its commands again (a loaded machine
