@@ -73,8 +73,10 @@ def test_lockstep_closed_loop_has_no_gaps_and_equals_offline(tmp_path):
             sent.append(msg.step)
         ctl.node.create_subscription(SensorData, topics.SENSORS, on_sensor, stack_qos())
         start_node(sup, 'esc_ros', 'recorder', domain, {'output': str(bag)})
+        # (the controller answers from this test's own process, which a loaded machine can
+        # stall for a second: a longer wait keeps this a test of gaps and equality)
         start_node(sup, 'esc_plant_sim', 'plant_sim', domain,
-                   {'scenario': SCENARIO, 'mode': 'lockstep',
+                   {'scenario': SCENARIO, 'mode': 'lockstep', 'command_timeout_s': 5.0,
                     'summary_path': str(tmp_path / 'plant.json')}, 'plant_sim.yaml')
         assert sup.wait_for('plant_sim', 120) == 0
         assert sup.stop('recorder') == 0
