@@ -48,12 +48,12 @@ class Coordinator:
         self.release_step = vehicle.brake_release_rate * config.period
         self.limiter = SlipLimiter(config.abs_slip_threshold, vehicle.brake_release_rate,
                                    config.abs_recovery_rate, self.max_pressure, config.period)
-        self.previous: np.ndarray | None = None
+        self.previous_esc: np.ndarray | None = None     # the ESC share sent last step
         self.last_allocation = None
 
     def reset(self) -> None:
         self.limiter.reset()
-        self.previous = None
+        self.previous_esc = None
 
     def wheel_model(self, s: StateEstimate, t: TireEstimate, driver: float) -> WheelModel:
         a, b = moment_arms(s.steer_angle, self.x, self.y)
@@ -132,12 +132,13 @@ class Coordinator:
             wanted = -result.fx * self.v.wheel_radius / self.kb
             esc = np.clip(wanted - driver, 0.0, None)
             esc[[i for i in range(4) if i not in result.wheels]] = 0.0
-        if self.previous is not None:
+        if self.previous_esc is not None:
             # the hydraulic unit builds and releases the ESC's share at its rates; the
             # driver's pressure reaches the wheels as the master cylinder gives it
-            esc = np.clip(esc, self.previous - self.release_step, self.previous + self.build_step)
+            esc = np.clip(esc, self.previous_esc - self.release_step,
+                          self.previous_esc + self.build_step)
         esc = np.clip(esc, 0.0, None)
-        self.previous = esc.copy()
+        self.previous_esc = esc.copy()
         target = np.clip(base + esc, 0.0, self.max_pressure)
         target, limited = self.limiter.apply(target, s.slip_ratio, np.asarray(measured, float))
         return BrakeTargets(step=command.step, pressure=target, esc_pressure=esc,

@@ -143,10 +143,9 @@ class Supervisor:
         self.active = False
         self._quiet_time = 0.0
         self._last_mz = 0.0
-        self._asked = 0.0
         self.last_info: StepInfo | None = None
         # M_z per step the hydraulics can add (build) or remove (release) on a front wheel
-        per_pa = vehicle.brake_gain_front * 0.5 * vehicle.track_front / vehicle.wheel_radius
+        per_pa = vehicle.brake_gain_front * vehicle.half_track_front / vehicle.wheel_radius
         self.build_step = vehicle.brake_build_rate * config.period * per_pa
         self.release_step = vehicle.brake_release_rate * config.period * per_pa
 
@@ -227,12 +226,12 @@ class Supervisor:
         was_active = self.active
         if cfg.gate == 'errors':
             self._update_activation(yaw_error, beta_error, utilisation)
-            asked = self._intervention(s, r_now, case, clamped, info) if self.active else None
+            asked = self._controller_moment(s, r_now, info) if self.active else 0.0
         else:
-            asked = self._intervention(s, r_now, case, clamped, info)
-            self._gate(self._asked)
-        if self.active and asked is not None:
-            mz, mode, saturation, reason = asked
+            asked = self._controller_moment(s, r_now, info)
+            self._gate(abs(asked))
+        if self.active:
+            mz, mode, saturation, reason = self._intervention(s, r_now, case, clamped, asked)
         else:
             mz, mode, saturation, reason = 0.0, Mode.INACTIVE, Saturation.NONE, ''
         if cfg.rate_limited and was_active:
@@ -246,20 +245,21 @@ class Supervisor:
                          fy_rear_max=rear.force_max, c_front0=lin_f.slope, c_rear0=lin_r.slope,
                          fy_front0=lin_f.intercept, fy_rear0=lin_r.intercept, tau=tau)
 
+    def _controller_moment(self, s: StateEstimate, r_now: float, info: StepInfo) -> float:
+        """The variant's moment as it asks for it (what the gate judges: before saturation)."""
+        if self.cfg.variant == 'rule_based':
+            return self._rule_based(s, r_now)
+        return self._mpc(s, DESIGNS[self.cfg.variant], info)
+
     def _intervention(self, s: StateEstimate, r_now: float, case: ds.Case, clamped: bool,
-                      info: StepInfo) -> tuple[float, Mode, Saturation, str]:
-        """(M_z, mode, saturation, reason) of an active ESC: the variant's moment, limited
-        to max_moment."""
+                      mz: float) -> tuple[float, Mode, Saturation, str]:
+        """(M_z, mode, saturation, reason) of an active ESC asking for ``mz``, limited to
+        max_moment."""
         cfg = self.cfg
-        if cfg.variant == 'rule_based':
-            mz = self._rule_based(s, r_now)
-        else:
-            mz = self._mpc(s, DESIGNS[cfg.variant], info)
         if case is ds.Case.NEITHER:
             mode = Mode.UNDERSTEER if s.yaw_rate * (r_now - s.yaw_rate) > 0.0 else Mode.OVERSTEER
         else:
             mode = Mode.UNDERSTEER if case is ds.Case.UNDERSTEER else Mode.OVERSTEER
-        self._asked = abs(mz)                     # what the gate judges: before saturation
         saturation, reason = (Saturation.FORCE_LIMIT, 'wanted axle force clamped') if clamped \
             else (Saturation.NONE, '')
         if abs(mz) > cfg.max_moment:
