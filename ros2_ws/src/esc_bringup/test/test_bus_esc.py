@@ -151,8 +151,16 @@ def test_killed_and_restarted_supervisor(tmp_path):
     # ones when an input misses the coordinator's 0.1 s timeout), after the ESC had begun
     # to brake (the kill's sim time depends on when the plant started), and at least as
     # long as the 1 s of wall time the supervisor was surely down
+    # (a command that slips through while the supervisor restarts splits the outage: runs
+    # at most two steps apart are one outage)
     edges = np.flatnonzero(np.diff(np.r_[0, safe.astype(int), 0]))
-    first, end = max(zip(edges[::2], edges[1::2], strict=True), key=lambda run: run[1] - run[0])
+    runs: list[list[int]] = []
+    for start, stop in zip(edges[::2], edges[1::2], strict=True):
+        if runs and start - runs[-1][1] <= 2:
+            runs[-1][1] = stop
+        else:
+            runs.append([start, stop])
+    first, end = max(runs, key=lambda run: run[1] - run[0])
     assert np.any(brakes['esc_pressure'][:first] > 0.0) and end - first >= 1.0 * 50 * time_scale
     coordinator = _diagnostics(bag, 'esc_coordinator: coordinator')
     assert any(level == 2 and 'no yaw-moment command' in message for level, message, _ in coordinator)
