@@ -90,7 +90,9 @@ class StateEstimate:
 
 @dataclass(frozen=True, kw_only=True)
 class TireEstimate:
-    """TireParameters: axle cornering stiffness and road friction."""
+    """TireParameters: axle cornering stiffness and road friction, with what the
+    identifier knows of each (variance, excitation 0..1, held: this step's data did not
+    update it, clamped: at a bound, or mu raised to what the forces prove)."""
 
     step: int
     c_front: float
@@ -98,6 +100,18 @@ class TireEstimate:
     mu: float
     confidence: float
     excited: bool
+    c_front_variance: float = 0.0     # N^2/rad^2 (0: not reported, the prior)
+    c_rear_variance: float = 0.0
+    mu_variance: float = 0.0
+    excitation_front: float = 0.0
+    excitation_rear: float = 0.0
+    c_front_held: bool = True
+    c_rear_held: bool = True
+    mu_held: bool = True
+    c_front_clamped: bool = False
+    c_rear_clamped: bool = False
+    mu_clamped: bool = False
+    slip_offset: float = 0.0          # rad, learnt offset of delta - L r / v_x
 
 
 class Mode(IntEnum):
@@ -168,8 +182,8 @@ class BrakeTargets:
 
 def prior_tires(c_front: float, c_rear: float, mu: float) -> TireEstimate:
     """The tire parameters before any identification (step -1): the calibration's (esc.yaml) priors.
-    Equal to TireIdentifier's initial estimate, so a node that has not heard from the
-    identifier yet uses exactly what the offline pipeline uses."""
+    The C, mu and confidence of TireIdentifier's initial estimate, so a node that has not
+    heard from the identifier yet uses exactly what the offline pipeline uses."""
     return TireEstimate(step=-1, c_front=c_front, c_rear=c_rear, mu=mu, confidence=0.0,
                         excited=False)
 
@@ -198,6 +212,7 @@ class TruthSample:
     slip_ratio: np.ndarray
     slip_angle: np.ndarray
     mu: np.ndarray
+    cornering_stiffness: np.ndarray   # N/rad, front and rear axle at the current loads
     brake_pressure: np.ndarray
     mz_tires: float
     engine_torque: float

@@ -1,8 +1,11 @@
-"""Wheel positions, wheel-centre velocities and yaw-moment lever arms (ISO 8855).
+"""Wheel positions, wheel-centre velocities, yaw-moment lever arms and the axle force
+balance (ISO 8855).
 
 Wheel i sits at (x_i, y_i) from the C.G.: x = +l_f front, -l_r rear; y = +t left,
 -t right (t = half track). Only the front wheels steer (angle delta).
 """
+import math
+
 import numpy as np
 
 from esc_common.vehicle import VehicleParams
@@ -39,3 +42,20 @@ def moment_arms(delta: float, x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray,
     d = steer_angles(delta)
     c, s = np.cos(d), np.sin(d)
     return x * s - y * c, x * c + y * s
+
+
+def axle_lateral_forces(v: VehicleParams, x: np.ndarray, y: np.ndarray, ay: float, rdot: float,
+                        delta: float, fx: np.ndarray, fz: np.ndarray) -> tuple[float, float]:
+    """F_yf, F_yr from the lateral and yaw balance (eq. 1-2 with the F_x terms):
+    m a_y = F_yf cos d + F_yr + (F_xFL + F_xFR) sin d and
+    I_z r' = sum(a_i F_x,i) + sum(b_i F_y,i), the front force split by load."""
+    a, b = moment_arms(delta, x, y)
+    front_load = fz[0] + fz[1]
+    share_left = fz[0] / front_load if front_load > 0.0 else 0.5
+    b_front = b[0] * share_left + b[1] * (1.0 - share_left)
+    c, s = math.cos(delta), math.sin(delta)
+    rhs1 = v.mass * ay - (fx[0] + fx[1]) * s
+    rhs2 = v.yaw_inertia * rdot - float(np.dot(a, fx))
+    # [[c, 1], [b_front, -l_r]] [F_yf, F_yr] = [rhs1, rhs2]
+    det = -c * v.lr - b_front
+    return (-v.lr * rhs1 - rhs2) / det, (c * rhs2 - b_front * rhs1) / det

@@ -5,12 +5,24 @@ tire_identifier:
     vehicle: d_class_sedan
     input_timeout_s: 0.1          # s wall; run_stack gives 0.5 in lockstep (reproducible runs)
     period: 0.02
+    filter_cutoff_hz: 10.0        # as the estimator's derivative_cutoff_hz
+    # cornering stiffness from lag(delta - L r / v_x) (no v_y needed)
+    stiffness_variance: 0.25      # C_prior / C known to +-0.5 (1 sigma) before any data
+    offset_variance: 1.0e-5       # rad^2: +-0.003 rad of delta - L r / v_x offset (sensor offsets)
+    stiffness_process_noise: 1.0e-6
+    offset_process_noise: 1.0e-9
+    slip_noise: 1.0e-6            # rad^2: 0.001 rad 1 sigma (steering resolution, gyro noise at speed)
+    min_information: 0.01         # a sample must explain 1 % of R to teach
+    linear_utilisation: 0.5       # both axles below half their available force
+    linear_ratio: 0.85            # and neither looking bent in the state's slip angles
+    # friction from bent or sliding samples, floored by what the forces prove
     initial_covariance: 1.0
     process_noise: 1.0e-4
     measurement_noise: 1.0e-4
     min_slip_angle: 0.01
-    linear_ratio: 0.85
     bent_ratio: 0.7
+    floor_steps: 3
+    floor_memory_s: 0.4           # what the forces proved stays proven for 0.4 s
     min_speed: 10.0
     stiffness_bounds: [0.3, 3.0]
     mu_bounds: [0.1, 1.3]

@@ -44,7 +44,12 @@ from esc_common import brush_tire
 from esc_common.config import spec
 from esc_common.signals import BIT, Degraded, SensorSample, StateEstimate, StateStatus, TireEstimate
 from esc_common.vehicle import GRAVITY, VehicleParams
-from esc_common.vehicle_geometry import moment_arms, positions, steer_angles, wheel_velocities
+from esc_common.vehicle_geometry import (
+    axle_lateral_forces,
+    positions,
+    steer_angles,
+    wheel_velocities,
+)
 from esc_estimators.filters import FilteredDerivative
 from esc_estimators.sensor_monitor import MonitorConfig, MonitorResult, SensorMonitor
 
@@ -181,7 +186,7 @@ class VehicleStateEstimator:
         fz = np.maximum(fz, 0.0)
 
         # axle lateral forces: force and moment balance (eq. 1-2 with F_x terms)
-        fy_front, fy_rear = self._axle_lateral_forces(ay, rdot, delta, fx, fz)
+        fy_front, fy_rear = axle_lateral_forces(v, self.x, self.y, ay, rdot, delta, fx, fz)
 
         # longitudinal speed
         believed = np.array([not checked.faulty & BIT[f'wheel_speed[{i}]'] for i in range(4)])
@@ -259,24 +264,6 @@ class VehicleStateEstimator:
                                 float(fz[i]))[1] for i in range(4)]
         c, s = math.cos(delta), math.sin(delta)
         return ((fy[0] + fy[1]) * c + fy[2] + fy[3] + (fx[0] + fx[1]) * s) / self.v.mass
-
-    def _axle_lateral_forces(self, ay: float, rdot: float, delta: float, fx: np.ndarray,
-                             fz: np.ndarray) -> tuple[float, float]:
-        """Solve m a_y = F_yf cos d + F_yr + (F_xFL + F_xFR) sin d and the yaw balance
-        I_z r' = sum(a_i F_x,i) + sum(b_i F_y,i) for the axle forces (front split by load)."""
-        v = self.v
-        a, b = moment_arms(delta, self.x, self.y)
-        front_load = fz[0] + fz[1]
-        share_left = fz[0] / front_load if front_load > 0.0 else 0.5
-        b_front = b[0] * share_left + b[1] * (1.0 - share_left)
-        c, s = math.cos(delta), math.sin(delta)
-        rhs1 = v.mass * ay - (fx[0] + fx[1]) * s
-        rhs2 = v.yaw_inertia * rdot - float(np.dot(a, fx))
-        # [[c, 1], [b_front, -l_r]] [F_yf, F_yr] = [rhs1, rhs2]
-        det = -c * v.lr - b_front
-        fy_front = (-v.lr * rhs1 - rhs2) / det
-        fy_rear = (c * rhs2 - b_front * rhs1) / det
-        return fy_front, fy_rear
 
     def _wheel_speed_estimates(self, s: SensorSample, r: float, delta: float) -> np.ndarray:
         """C.G. speed implied by each wheel rolling without slip (inverse of eq. 17)."""

@@ -1,32 +1,56 @@
-"""Online identification of C_f, C_r and mu (paper Sec. II, ref. [22]) by linearized
-recursive least squares on the brush model.
+"""Online identification of C_f, C_r and mu (paper Sec. II, ref. [22]).
 
-Per axle, the brush lateral force (eq. 14-15) with the axle's longitudinal force F_x
-taking its share of the friction ellipse is
+The paper's brush model (eq. 14-15) per axle, pure lateral slip, is
     F_y = mu_y F_z (1 - (1 - u)^3) sign(alpha),   u = min(C |tan alpha| / (3 mu_y F_z), 1),
-    mu_y = sqrt(mu^2 - (F_x / F_z)^2).
-It is linearized at the current estimate every step; the gradients
-    dF/dC  = (1 - u)^2 |tan alpha|                              (0 once sliding)
-    dF/dmu = F_z (1 - (1 - u)^3 - 3 u (1 - u)^2) mu / mu_y       (F_z mu / mu_y once sliding)
-are the regressors of recursive least-squares steps (Kalman form, with a small random
-walk of the parameters instead of exponential forgetting, so the covariance cannot
-wind up). The two parameters are taught by different data: a sample on the linear part
-of the curve (measured |F_y| / (C |tan alpha|) above ``linear_ratio``, a test that does
-not depend on the mu estimate) updates C, a sample clearly on the bent or sliding part
-(ratio below ``bent_ratio``) updates mu; the samples in between, where a transient of
-the tire lag looks like curvature, teach neither. C is then the initial slope of the
-real curve, whatever its shape, and mu the level of its top. Forces are normalised by the axle load.
+    mu_y = sqrt(mu^2 - (F_x / F_z)^2)        (the axle's F_x takes its share of the ellipse).
+C and mu are learnt from different evidence, so that neither echoes its own prior.
 
-The tires lag the slip angle by tau = sigma / v_x (eq. 7-9): the force of a sample is
-matched with the slip angle passed through that first-order lag (sigma: the vehicle
-file's relaxation length), otherwise every steering transient would bias C and mu.
+Cornering stiffness: a slip reference that does not depend on C
+-----------------------------------------------------------------
+The state's slip angles come from v_y, which the estimator's tire-model observer takes
+from the brush inverse with the identified C: fitting C to them would return the prior.
+The difference of the axle slip angles needs no v_y (eq. 5-6, small angles):
+    alpha_f - alpha_r = delta - L r / v_x.                                        (I1)
+The brush inverse writes each slip angle as the axle force times 1/C:
+    tan alpha = s(F_y) / C,   s(F) = 3 mu_y F_z (1 - (1 - |F| / (mu_y F_z))^(1/3)) sign F,
+(s = F in the linear range), so with theta_i = C_prior,i / C_i, regressors
+h = (s_f / C_prior,f, -s_r / C_prior,r, 1) and a slip-angle offset b (a steering-angle or
+yaw-rate sensor offset; straight driving teaches it, as production ESCs learn offsets)
+    lag(delta - L r / v_x) = h . (theta_f, theta_r, b)                            (I2)
+is linear in the unknowns: recursive least squares (Kalman form, 3 x 3 covariance P, a
+small random walk per update instead of forgetting). ``lag`` is the tire's first-order lag
+tau = sigma / v_x (eq. 7-9): the forces of a sample answer the lagged slip. Timing: the
+axle forces need r', a filtered difference (half a period late, then a first-order
+low-pass); a turn-in would read as a soft front tire if the forces came later than the
+slips. So the identifier balances the forces itself (eq. 1-2, as the estimator does) from
+a_y, delta and F_x passed through the same delay and low-pass as its own r', and filters
+delta - L r / v_x alike: every signal of (I2) is equally late.
 
-Excitation checks: a sample with |alpha| below ``min_slip_angle``, a force of the wrong
-sign, low speed or a state that is not OK is not used and the estimate is held.
-Estimates are bounded. ``confidence`` = 1 - sqrt(variance of mu / initial variance): how
-much the data has pinned down the friction, the parameter the supervisor leans on.
-The two axles' mu are fused by their information (1 / variance).
+One sample is one equation in (C_f, C_r): steady cornering, where F_yf / F_yr stays at
+l_r / l_f, pins only the understeer gradient (K = m / L (l_r / C_f - l_f / C_r)); C_f and
+C_r separate only when the force ratio varies (turn-in and turn-out, reversals,
+differential braking). The prior carries the direction the data do not see, and a
+sample teaches only if it is informative: its information h' P h / R (the fraction of the
+measurement variance R the parameters still explain) must reach ``min_information``,
+otherwise the estimate is held. Per parameter the excitation is 1 - sqrt(P_ii / P_ii,0),
+how much the data have pinned it down. Samples are taken only on the near-linear part of
+both axles (|F_y| / (mu_y F_z) <= ``linear_utilisation``), where (I2) does not depend on
+mu, and neither axle's state looks bent (|F_y| / (C |tan alpha|) >= ``linear_ratio``: on a
+road whose mu is not yet known the utilisation alone passes a tire near its top); a
+trusted state (no lateral channel flagged), and v_x >= ``min_speed``.
+
+Friction
+--------
+mu is the level of the curve's top: a sample on the bent or sliding part of an axle's
+curve (measured |F_y| / (C |tan alpha|) below ``bent_ratio``, alpha from the state) makes a
+one-parameter RLS step on mu / mu_prior with the gradient
+    dF/dmu = F_z (1 - (1 - u)^3 - 3 u (1 - u)^2) mu / mu_y      (F_z mu / mu_y once sliding);
+the two axles' mu are fused by their information (1 / variance). The force proves a lower
+bound: mu is never below the largest axle utilisation sqrt(F_x^2 + F_y^2) / F_z of the
+last ``floor_steps`` states (their mean), whatever a bent sample suggests.
+``confidence`` = 1 - sqrt(variance of mu / initial variance).
 """
+from collections import deque
 from dataclasses import dataclass
 import math
 
@@ -39,82 +63,146 @@ from esc_common.signals import (
     StateEstimate,
     StateStatus,
     TireEstimate,
-    prior_tires,
 )
 from esc_common.vehicle import VehicleParams
+from esc_common.vehicle_geometry import axle_lateral_forces, positions
+from esc_estimators.filters import FilteredDerivative
+
+#: excitation gain below which a parameter counts as held in a step (fraction of its variance)
+TAUGHT_FRACTION = 1e-3
 
 
 @dataclass(frozen=True)
 class IdentifierConfig:
     period: float = spec('update period, s', 0.001, 1.0)
-    initial_covariance: float = spec('initial variance of C / C_prior and mu / mu_prior', 1e-6, 1e3)
-    process_noise: float = spec('random-walk variance added per update (tracking speed)', 0.0, 1.0)
+    filter_cutoff_hz: float = spec("low-pass cut-off of r' and of every signal of (I2), Hz",
+                                   0.5, 50.0)
+    stiffness_variance: float = spec('initial variance of C_prior / C (1 = the prior may be off '
+                                     'by its own size)', 1e-6, 10.0)
+    offset_variance: float = spec('initial variance of the slip-angle offset b, rad^2', 0.0, 1.0)
+    stiffness_process_noise: float = spec('random-walk variance of C_prior / C per update',
+                                          0.0, 1.0)
+    offset_process_noise: float = spec('random-walk variance of b per update, rad^2', 0.0, 1.0)
+    slip_noise: float = spec('variance of lag(delta - L r / v_x) about the model, rad^2',
+                             1e-12, 1.0)
+    min_information: float = spec("a sample teaches C only if h' P h / R reaches this", 0.0, 1e6)
+    linear_utilisation: float = spec('|F_y| / (mu_y F_z) of both axles at most this for a C '
+                                     'sample (near-linear tires)', 0.0, 1.0)
+    linear_ratio: float = spec('|F_y| / (C |tan alpha|) of the state below which an axle looks '
+                               'bent and no C is learnt', 0.0, 1.0)
+    initial_covariance: float = spec('initial variance of mu / mu_prior', 1e-6, 1e3)
+    process_noise: float = spec('random-walk variance of mu / mu_prior per update', 0.0, 1.0)
     measurement_noise: float = spec('variance of F_y / F_z residuals', 1e-9, 1.0)
-    min_slip_angle: float = spec('|alpha| below which a sample is not informative, rad', 0.0, 0.2)
-    linear_ratio: float = spec('|F_y| / (C |tan alpha|) above which a sample is on the linear '
-                               'part of the curve and teaches C', 0.0, 1.0)
+    min_slip_angle: float = spec('|alpha| below which a sample does not teach mu, rad', 0.0, 0.2)
     bent_ratio: float = spec('|F_y| / (C |tan alpha|) below which a sample is on the bent or '
-                             'sliding part and teaches mu (in between: neither)', 0.0, 1.0,
-                             below='linear_ratio')
+                             'sliding part and teaches mu', 0.0, 1.0)
+    floor_steps: int = spec('states over which the axle utilisation is averaged (3-step mean)', 1, 50)
+    floor_memory_s: float = spec('mu stays above the largest averaged utilisation of this past '
+                                 'window, s (the road does not change faster)', 0.0, 5.0)
     min_speed: float = spec('no identification below this speed, m/s', 0.0, 50.0)
     stiffness_bounds: tuple[float, ...] = spec('C bounds as multiples of the prior [low, high]',
                                                0.05, 20.0, ordered=True)
     mu_bounds: tuple[float, ...] = spec('mu bounds [low, high]', 0.05, 2.0, ordered=True)
 
 
-class AxleIdentifier:
-    """Linearized RLS on the scaled parameters C / C_prior and mu / mu_prior of one axle."""
+def effective_force(fy: float, mu_y_fz: float) -> float:
+    """s(F) of the brush inverse: C tan(alpha) for the force ``fy`` (N), capped at the
+    curve's top ``mu_y_fz``."""
+    if mu_y_fz <= 0.0:
+        return 0.0
+    ratio = min(abs(fy) / mu_y_fz, 1.0)
+    return math.copysign(3.0 * mu_y_fz * (1.0 - (1.0 - ratio) ** (1.0 / 3.0)), fy)
 
-    def __init__(self, c_prior: float, mu_prior: float, cfg: IdentifierConfig) -> None:
+
+class StiffnessIdentifier:
+    """RLS of (I2) on theta = (C_prior,f / C_f, C_prior,r / C_r, b)."""
+
+    def __init__(self, c_prior: tuple[float, float], cfg: IdentifierConfig) -> None:
         self.cfg = cfg
-        self.scale = np.array([c_prior, mu_prior])
-        self.theta = np.ones(2)
-        self.var = np.full(2, cfg.initial_covariance)
-        self.updates = {'C': 0, 'mu': 0}      # samples that taught each parameter
+        self.prior = np.array(c_prior, dtype=float)
+        self.theta = np.array([1.0, 1.0, 0.0])
+        self.p0 = np.diag([cfg.stiffness_variance, cfg.stiffness_variance, cfg.offset_variance])
+        self.p = self.p0.copy()
+        self.q = np.array([cfg.stiffness_process_noise, cfg.stiffness_process_noise,
+                           cfg.offset_process_noise])
+        self.taught = np.zeros(3, dtype=bool)   # which parameters this step's sample taught
 
     @property
-    def c(self) -> float:
+    def c(self) -> tuple[float, float]:
+        return self.prior[0] / self.theta[0], self.prior[1] / self.theta[1]
+
+    @property
+    def clamped(self) -> tuple[bool, bool]:
         lo, hi = self.cfg.stiffness_bounds
-        return min(max(float(self.theta[0] * self.scale[0]), lo * self.scale[0]), hi * self.scale[0])
+        return tuple(bool(t <= 1.0 / hi or t >= 1.0 / lo) for t in self.theta[:2])
+
+    def variances(self) -> tuple[float, float]:
+        """Variance of C_f, C_r (N^2/rad^2), first order: dC / dtheta = -C_prior / theta^2."""
+        return tuple(float((self.prior[i] / self.theta[i] ** 2) ** 2 * self.p[i, i])
+                     for i in range(2))
+
+    def excitation(self) -> tuple[float, float]:
+        return tuple(max(0.0, 1.0 - math.sqrt(self.p[i, i] / self.p0[i, i])) for i in range(2))
+
+    def update(self, z: float, s_front: float, s_rear: float) -> bool:
+        """One RLS step if the sample is informative; True if it taught."""
+        cfg = self.cfg
+        self.taught[:] = False
+        h = np.array([s_front / self.prior[0], -s_rear / self.prior[1], 1.0])
+        p = self.p + np.diag(self.q)
+        ph = p @ h
+        information = float(h @ ph) / cfg.slip_noise
+        if information < cfg.min_information:
+            return False
+        gain = ph / (float(h @ ph) + cfg.slip_noise)
+        self.theta += gain * (z - float(h @ self.theta))
+        before = np.diag(p).copy()
+        p = p - np.outer(gain, ph)
+        # the random walk never takes a variance above its initial value (no wind-up)
+        scale = np.sqrt(np.minimum(np.diag(self.p0) / np.maximum(np.diag(p), 1e-300), 1.0))
+        self.p = 0.5 * (p + p.T) * np.outer(scale, scale)
+        self.taught = (before - np.diag(self.p)) > TAUGHT_FRACTION * before
+        lo, hi = cfg.stiffness_bounds
+        self.theta[:2] = np.clip(self.theta[:2], 1.0 / hi, 1.0 / lo)
+        return True
+
+
+class FrictionIdentifier:
+    """One-parameter RLS on mu / mu_prior of one axle from bent or sliding samples."""
+
+    def __init__(self, mu_prior: float, cfg: IdentifierConfig) -> None:
+        self.cfg = cfg
+        self.scale = mu_prior
+        self.theta = 1.0
+        self.var = cfg.initial_covariance
 
     @property
     def mu(self) -> float:
         lo, hi = self.cfg.mu_bounds
-        return min(max(float(self.theta[1] * self.scale[1]), lo), hi)
+        return min(max(self.theta * self.scale, lo), hi)
 
-    def model(self, t: float, fz: float, fx: float) -> tuple[float, float, float]:
-        """Brush F_y / F_z at the current estimate and its gradients w.r.t. the scaled
-        C and mu."""
-        c, mu = self.c, self.mu
+    def update(self, t: float, fy: float, fz: float, fx: float, c: float) -> bool:
+        """A bent sample (|F_y| / (C |tan alpha|) < bent_ratio) teaches mu; True if it did."""
+        cfg = self.cfg
+        if abs(fy) / (c * abs(t)) >= cfg.bent_ratio:
+            return False
+        mu = self.mu
         mu_y = math.sqrt(max(mu * mu - (fx / fz) ** 2, 1e-4))
         u = min(c * abs(t) / (3.0 * mu_y * fz), 1.0)
         sign = math.copysign(1.0, t)
-        force = sign * mu_y * (1.0 - (1.0 - u) ** 3)
-        d_c = sign * (1.0 - u) ** 2 * abs(t) / fz
-        d_mu = sign * (1.0 - (1.0 - u) ** 3 - 3.0 * u * (1.0 - u) ** 2) * mu / mu_y
-        return force, d_c * self.scale[0], d_mu * self.scale[1]
+        predicted = sign * mu_y * (1.0 - (1.0 - u) ** 3)
+        h = sign * (1.0 - (1.0 - u) ** 3 - 3.0 * u * (1.0 - u) ** 2) * mu / mu_y * self.scale
+        self.var = min(self.var + cfg.process_noise, cfg.initial_covariance)
+        gain = self.var * h / (h * h * self.var + cfg.measurement_noise)
+        self.theta += gain * (fy / fz - predicted)
+        self.var *= 1.0 - gain * h
+        lo, hi = cfg.mu_bounds
+        self.theta = min(max(self.theta, lo / self.scale), hi / self.scale)
+        return True
 
-    def update(self, t: float, fy: float, fz: float, fx: float) -> str:
-        """One RLS step on C (linear sample) or mu (bent sample); returns which ('' if
-        the sample lies in between and teaches neither)."""
-        cfg = self.cfg
-        predicted, h_c, h_mu = self.model(t, fz, fx)
-        ratio = abs(fy) / (self.c * abs(t))
-        if cfg.bent_ratio < ratio < cfg.linear_ratio:
-            return ''
-        linear = ratio >= cfg.linear_ratio
-        i, h = (0, h_c) if linear else (1, h_mu)
-        self.var[i] = min(self.var[i] + cfg.process_noise, cfg.initial_covariance)
-        gain = self.var[i] * h / (h * h * self.var[i] + cfg.measurement_noise)
-        self.theta[i] += gain * (fy / fz - predicted)
-        self.var[i] *= 1.0 - gain * h
-        lo, hi = cfg.stiffness_bounds
-        self.theta[0] = min(max(self.theta[0], lo), hi)
-        mu_lo, mu_hi = cfg.mu_bounds
-        self.theta[1] = min(max(self.theta[1], mu_lo / self.scale[1]), mu_hi / self.scale[1])
-        taught = 'C' if linear else 'mu'
-        self.updates[taught] += 1
-        return taught
+    def raise_to(self, floor: float) -> None:
+        """The forces prove mu >= ``floor``."""
+        self.theta = max(self.theta, floor / self.scale)
 
 
 def lateral_quantities_trusted(state: StateEstimate) -> bool:
@@ -128,44 +216,165 @@ def lateral_quantities_trusted(state: StateEstimate) -> bool:
         and not state.sensor_faults & LATERAL_SIGNALS
 
 
+def axle_utilisation(state: StateEstimate) -> float:
+    """Largest axle sqrt(F_x^2 + F_y^2) / F_z of a state: what its forces prove of mu."""
+    out = 0.0
+    for fx, fy, fz in ((state.fx[0] + state.fx[1], state.fy_front, state.fz[0] + state.fz[1]),
+                       (state.fx[2] + state.fx[3], state.fy_rear, state.fz[2] + state.fz[3])):
+        if fz > 0.0 and math.isfinite(fx) and math.isfinite(fy):
+            out = max(out, math.hypot(fx, fy) / fz)
+    return out
+
+
+class MatchedSignals:
+    """r' as a filtered difference and the other signals of (I2) delayed by half a period
+    and low-passed alike, so that forces and slips stay in time with each other."""
+
+    def __init__(self, period: float, cutoff_hz: float, size: int) -> None:
+        self.rdot = FilteredDerivative(period, cutoff_hz)
+        self.alpha = self.rdot.alpha
+        self.previous: np.ndarray | None = None
+        self.value = np.zeros(size)
+
+    def update(self, yaw_rate: float, signals: np.ndarray) -> tuple[float, np.ndarray]:
+        rdot = self.rdot.update(yaw_rate)
+        if self.previous is None:
+            self.value = signals.copy()
+        else:
+            self.value += self.alpha * (0.5 * (signals + self.previous) - self.value)
+        self.previous = signals.copy()
+        return rdot, self.value
+
+    def reset(self) -> None:
+        self.rdot.reset()
+        self.previous = None
+
+
 class TireIdentifier:
-    """C_f, C_r, mu from estimated axle forces and slips; ``update`` once per step."""
+    """C_f, C_r, mu from estimated axle forces, steering and yaw rate; ``update`` once per step."""
 
     def __init__(self, vehicle: VehicleParams, config: IdentifierConfig) -> None:
         if len(config.stiffness_bounds) != 2 or len(config.mu_bounds) != 2:
             raise ValueError('identifier config: stiffness_bounds and mu_bounds need 2 values')
         self.v = vehicle
         self.cfg = config
-        self.lagged_slip = np.zeros(2)       # front, rear axle slip angle through the tire lag
-        self.front = AxleIdentifier(vehicle.cornering_stiffness_front, vehicle.mu_prior, config)
-        self.rear = AxleIdentifier(vehicle.cornering_stiffness_rear, vehicle.mu_prior, config)
-        self.last = prior_tires(self.front.c, self.rear.c, vehicle.mu_prior)
+        self.x, self.y = positions(vehicle)
+        self.matched = MatchedSignals(config.period, config.filter_cutoff_hz, 11)
+        self.lagged_slip = np.zeros(2)       # front, rear slip angle of the state, lagged
+        self.lagged_z = 0.0                  # lag(delta - L r / v_x), (I2)
+        self.stiffness = StiffnessIdentifier(
+            (vehicle.cornering_stiffness_front, vehicle.cornering_stiffness_rear), config)
+        self.front = FrictionIdentifier(vehicle.mu_prior, config)
+        self.rear = FrictionIdentifier(vehicle.mu_prior, config)
+        self.utilisation: deque[float] = deque(maxlen=config.floor_steps)
+        self.proven: deque[float] = deque(maxlen=max(1, round(config.floor_memory_s / config.period)))
+        self.last = self._estimate(-1, False, False, False)
 
     def update(self, state: StateEstimate) -> TireEstimate:
         """Learn from one state estimate; returns the estimate for the next step."""
         cfg = self.cfg
-        excited = False
-        lateral_ok = lateral_quantities_trusted(state)
-        usable = lateral_ok and state.vx >= cfg.min_speed
-        slip = np.array([0.5 * (state.slip_angle[0] + state.slip_angle[1]),
-                         0.5 * (state.slip_angle[2] + state.slip_angle[3])])
-        if lateral_ok and np.all(np.isfinite(slip)):
+        trusted = lateral_quantities_trusted(state)
+        usable = trusted and state.vx >= cfg.min_speed
+        fzf, fzr = state.fz[0] + state.fz[1], state.fz[2] + state.fz[3]
+        fxf, fxr = state.fx[0] + state.fx[1], state.fx[2] + state.fx[3]
+        finite = fzf > 0.0 and fzr > 0.0 and all(math.isfinite(x) for x in (
+            state.fy_front, state.fy_rear, fxf, fxr, state.yaw_rate, state.steer_angle, state.ay))
+        c_taught = mu_taught = False
+        self.stiffness.taught[:] = False
+        if trusted and finite and state.vx > 0.0:
             tau = self.v.relaxation_length / max(state.vx, 0.5)
-            self.lagged_slip += (1.0 - math.exp(-cfg.period / tau)) * (slip - self.lagged_slip)
-        for axle, alpha, fy, fz, fx in (
-                (self.front, self.lagged_slip[0], state.fy_front, state.fz[0] + state.fz[1],
-                 state.fx[0] + state.fx[1]),
-                (self.rear, self.lagged_slip[1], state.fy_rear, state.fz[2] + state.fz[3],
-                 state.fx[2] + state.fx[3])):
-            if usable and fz > 0.0 and abs(alpha) >= cfg.min_slip_angle \
-                    and fy * alpha > 0.0 and math.isfinite(fy) and math.isfinite(fx):
-                excited = bool(axle.update(math.tan(alpha), fy, fz, fx)) or excited
-        info_f = 1.0 / self.front.var[1]
-        info_r = 1.0 / self.rear.var[1]
-        mu = (info_f * self.front.mu + info_r * self.rear.mu) / (info_f + info_r)
-        mu = min(max(float(mu), cfg.mu_bounds[0]), cfg.mu_bounds[1])   # rounding of the mean
-        mu_var = 1.0 / (info_f + info_r)
-        confidence = max(0.0, 1.0 - math.sqrt(mu_var / cfg.initial_covariance))
-        self.last = TireEstimate(step=state.step, c_front=self.front.c, c_rear=self.rear.c,
-                                 mu=mu, confidence=confidence, excited=excited)
+            lag = 1.0 - math.exp(-cfg.period / tau)
+            self.lagged_slip += lag * (np.array([
+                0.5 * (state.slip_angle[0] + state.slip_angle[1]),
+                0.5 * (state.slip_angle[2] + state.slip_angle[3])]) - self.lagged_slip)
+            z, forces = self._matched(state, lag)
+            if usable:
+                c_taught = self._teach_stiffness(state, z, *forces)
+                mu_taught = self._teach_friction(state, fzf, fzr, fxf, fxr)
+        else:
+            self.matched.reset()
+        floored = False
+        if trusted and finite:
+            self.utilisation.append(axle_utilisation(state))
+            self.proven.append(sum(self.utilisation) / len(self.utilisation))
+            floor = min(max(self.proven), cfg.mu_bounds[1])
+            for axle in (self.front, self.rear):
+                if axle.mu < floor:
+                    axle.raise_to(floor)
+                    floored = True
+        c_taught = c_taught and bool(self.stiffness.taught[:2].any())   # an offset is no tire data
+        self.last = self._estimate(state.step, c_taught or mu_taught, mu_taught, floored)
         return self.last
+
+    def _matched(self, state: StateEstimate, lag: float) -> tuple[float, tuple]:
+        """lag(delta - L r / v_x) and the axle forces and loads, all equally late."""
+        v = self.v
+        raw = np.concatenate(([state.ay, state.steer_angle,
+                               state.steer_angle - v.wheelbase * state.yaw_rate / state.vx],
+                              state.fx, state.fz))
+        rdot, f = self.matched.update(state.yaw_rate, raw)
+        self.lagged_z += lag * (f[2] - self.lagged_z)
+        fx, fz = f[3:7], f[7:11]
+        fy_f, fy_r = axle_lateral_forces(v, self.x, self.y, f[0], rdot, f[1], fx, fz)
+        return self.lagged_z, (fy_f, fy_r, fz[0] + fz[1], fz[2] + fz[3], fx[0] + fx[1],
+                               fx[2] + fx[3])
+
+    def _teach_stiffness(self, state: StateEstimate, z: float, fy_f: float, fy_r: float,
+                         fzf: float, fzr: float, fxf: float, fxr: float) -> bool:
+        if not self._on_linear_part(state):
+            return False
+        mu = self._fused_mu()[0]
+        tops = []
+        for fy, fz, fx in ((fy_f, fzf, fxf), (fy_r, fzr, fxr)):
+            top = math.sqrt(max(mu * mu * fz * fz - fx * fx, 0.0))
+            if abs(fy) > self.cfg.linear_utilisation * top:
+                return False
+            tops.append(top)
+        return self.stiffness.update(z, effective_force(fy_f, tops[0]),
+                                     effective_force(fy_r, tops[1]))
+
+    def _on_linear_part(self, state: StateEstimate) -> bool:
+        """No axle's state looks bent: |F_y| / (C |tan alpha|) >= linear_ratio wherever
+        |alpha| >= min_slip_angle (a veto only: on a road whose mu is still unknown the
+        utilisation test alone passes a tire near its top)."""
+        cfg = self.cfg
+        for alpha, fy, c in zip(self.lagged_slip, (state.fy_front, state.fy_rear),
+                                self.stiffness.c, strict=True):
+            if abs(alpha) >= cfg.min_slip_angle and abs(fy) < cfg.linear_ratio * c * abs(math.tan(alpha)):
+                return False
+        return True
+
+    def _teach_friction(self, state: StateEstimate, fzf: float, fzr: float, fxf: float,
+                        fxr: float) -> bool:
+        c_f, c_r = self.stiffness.c
+        taught = False
+        for axle, alpha, fy, fz, fx, c in (
+                (self.front, self.lagged_slip[0], state.fy_front, fzf, fxf, c_f),
+                (self.rear, self.lagged_slip[1], state.fy_rear, fzr, fxr, c_r)):
+            if abs(alpha) >= self.cfg.min_slip_angle and fy * alpha > 0.0:
+                taught = axle.update(math.tan(alpha), fy, fz, fx, c) or taught
+        return taught
+
+    def _fused_mu(self) -> tuple[float, float]:
+        info_f, info_r = 1.0 / self.front.var, 1.0 / self.rear.var
+        mu = (info_f * self.front.mu + info_r * self.rear.mu) / (info_f + info_r)
+        mu = min(max(float(mu), self.cfg.mu_bounds[0]), self.cfg.mu_bounds[1])
+        return mu, 1.0 / (info_f + info_r)
+
+    def _estimate(self, step: int, excited: bool, mu_taught: bool, floored: bool) -> TireEstimate:
+        cfg = self.cfg
+        fused, mu_var = self._fused_mu()
+        c_f, c_r = self.stiffness.c
+        var_f, var_r = self.stiffness.variances()
+        exc_f, exc_r = self.stiffness.excitation()
+        clamp_f, clamp_r = self.stiffness.clamped
+        taught = self.stiffness.taught
+        return TireEstimate(
+            step=step, c_front=c_f, c_rear=c_r, mu=fused,
+            confidence=max(0.0, 1.0 - math.sqrt(mu_var / cfg.initial_covariance)),
+            excited=excited, c_front_variance=var_f, c_rear_variance=var_r,
+            mu_variance=mu_var * self.v.mu_prior ** 2, excitation_front=exc_f,
+            excitation_rear=exc_r, c_front_held=not taught[0], c_rear_held=not taught[1],
+            mu_held=not mu_taught, c_front_clamped=clamp_f, c_rear_clamped=clamp_r,
+            mu_clamped=floored or not cfg.mu_bounds[0] < fused < cfg.mu_bounds[1],
+            slip_offset=float(self.stiffness.theta[2]))

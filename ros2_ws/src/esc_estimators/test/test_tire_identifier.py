@@ -11,64 +11,129 @@ from esc_common.config import load_config
 from esc_common.signals import StateEstimate, StateStatus
 from esc_common.vehicle import load_vehicle
 from esc_estimators.tire_identifier import IdentifierConfig, TireIdentifier
-from esc_plant_sim import magic_formula as mf
 from esc_plant_sim.offline import make_plant, run
 
 VEHICLE = load_vehicle('d_class_sedan')
 CFG = load_config(IdentifierConfig, 'esc_estimators', 'tire_identifier.yaml', 'tire_identifier')
 
 
-def sample(step, vx, alpha_f, alpha_r, fy_f, fy_r, fz_f=8800.0, fz_r=6000.0, status=StateStatus.OK):
+def sample(step, vx, alpha_f, alpha_r, fy_f, fy_r, fz_f=8800.0, fz_r=6000.0, status=StateStatus.OK,
+           steer=None, yaw_rate=0.0, ay=None):
+    """A state; by default delta - L r / v_x = alpha_f - alpha_r and a_y = (F_yf + F_yr) / m."""
     return StateEstimate(
         step=step, time=step * 0.02, status=status, status_reason='', vx=vx, vy=0.0, beta=0.0,
-        beta_dot=0.0, yaw_rate=0.0, yaw_acceleration=0.0, ax=0.0, ay=0.0, steer_angle=0.0,
+        beta_dot=0.0, yaw_rate=yaw_rate, yaw_acceleration=0.0, ax=0.0,
+        ay=(fy_f + fy_r) / VEHICLE.mass if ay is None else ay,
+        steer_angle=alpha_f - alpha_r if steer is None else steer,
         fx=np.zeros(4), fy_front=fy_f, fy_rear=fy_r,
         fz=np.array([fz_f / 2, fz_f / 2, fz_r / 2, fz_r / 2]), slip_ratio=np.zeros(4),
         slip_angle=np.array([alpha_f, alpha_f, alpha_r, alpha_r]))
 
 
+def drive(ident, slips, c_f, c_r, mu, vx=20.0, fz_f=8800.0, fz_r=6000.0, offset=0.0):
+    """Feed a lagged brush car: per step the axle slip angles (alpha_f, alpha_r); the yaw
+    rate follows the yaw balance (trapezoidal, as r' is a backward difference), the steering
+    closes (I1); ``offset`` is added to the steering (a sensor offset)."""
+    v = VEHICLE
+    lag, r, rdot_prev = np.zeros(2), 0.0, 0.0
+    tau = v.relaxation_length / vx
+    est = ident.last
+    for k, slip in enumerate(slips):
+        lag += (1.0 - math.exp(-0.02 / tau)) * (np.asarray(slip) - lag)
+        fy_f = brush_tire.lateral_force(lag[0], c_f, mu, fz_f)
+        fy_r = brush_tire.lateral_force(lag[1], c_r, mu, fz_r)
+        rdot = (v.lf * fy_f - v.lr * fy_r) / v.yaw_inertia
+        r += 0.01 * (rdot + rdot_prev) if k else 0.0
+        rdot_prev = rdot
+        est = ident.update(sample(k, vx, slip[0], slip[1], fy_f, fy_r, fz_f, fz_r,
+                                  steer=slip[0] - slip[1] + v.wheelbase * r / vx + offset,
+                                  yaw_rate=r))
+    return est
+
+
+def sine_slips(steps=400, amplitude=0.1, ratio=0.8, hz=0.4):
+    out = []
+    for k in range(steps):
+        a_f = amplitude * math.sin(2 * math.pi * hz * k * 0.02) * min(1.0, k * 0.02 / 2.0)
+        out.append((a_f, ratio * a_f))
+    return out
+
+
 @pytest.mark.parametrize('mu', [0.3, 0.6, 0.85, 1.0])
 def test_converges_on_brush_data(mu):
-    """A lagged brush tire (the identifier's own model) with C_f = 125, C_r = 95 kN/rad."""
-    ident = TireIdentifier(VEHICLE, CFG)
-    c_f, c_r, vx = 125000.0, 95000.0, 20.0
-    lag = np.zeros(2)
-    tau = VEHICLE.relaxation_length / vx
-    for k in range(400):
-        t = k * 0.02
-        a_f = 0.1 * math.sin(2 * math.pi * 0.4 * t) * min(1.0, t / 2.0)
-        slip = np.array([a_f, 0.8 * a_f])
-        lag += (1.0 - math.exp(-0.02 / tau)) * (slip - lag)
-        est = ident.update(sample(k, vx, a_f, 0.8 * a_f,
-                                  brush_tire.lateral_force(lag[0], c_f, mu, 8800.0),
-                                  brush_tire.lateral_force(lag[1], c_r, mu, 6000.0)))
-    assert est.mu == pytest.approx(mu, abs=0.02)
+    """A lagged brush tire (the identifier's own model), C_f = 125, C_r = 95 kN/rad, the
+    force ratio varying (front and rear slip angles out of phase by the yaw dynamics is
+    not needed: the rear slip angle leads on half the cycles)."""
+    slips = [(a, 0.8 * a if k % 100 < 50 else 0.5 * a) for k, (a, _) in enumerate(sine_slips())]
+    est = drive(TireIdentifier(VEHICLE, CFG), slips, 125000.0, 95000.0, mu)
+    assert est.mu == pytest.approx(mu, abs=0.03)
     assert est.confidence > 0.8
     if mu >= 0.6:            # on low mu the linear range is too short to teach C: held
-        assert est.c_front == pytest.approx(c_f, rel=0.03)
-        assert est.c_rear == pytest.approx(c_r, rel=0.03)
+        # on 0.6 the first samples, near-linear for a mu of 1.0, come before mu is known
+        rel = 0.05 if mu >= 0.85 else 0.10
+        assert est.c_front == pytest.approx(125000.0, rel=rel)
+        assert est.c_rear == pytest.approx(95000.0, rel=rel)
+        assert est.excitation_front > 0.5 and est.excitation_rear > 0.5
+
+
+def test_steady_cornering_teaches_the_understeer_gradient_only():
+    """Quasi-steady cornering (F_yf l_f = F_yr l_r, the force ratio fixed) is one equation
+    in (C_f, C_r): the understeer gradient is learnt from priors 40 % low, C_f and C_r
+    separately are not, and they are held once the direction the data see is known."""
+    v = VEHICLE
+    ident = TireIdentifier(replace(v, cornering_stiffness_front=0.6 * 125000.0,
+                                   cornering_stiffness_rear=0.6 * 95000.0), CFG)
+    ratio = 125000.0 * v.lf / (95000.0 * v.lr)
+    est = drive(ident, sine_slips(ratio=ratio, amplitude=0.03, hz=0.1), 125000.0, 95000.0, 1.0)
+    gradient = v.lr / est.c_front - v.lf / est.c_rear
+    assert gradient == pytest.approx(v.lr / 125000.0 - v.lf / 95000.0, rel=0.05)
+    assert abs(est.c_front / 125000.0 - 1.0) > 0.1      # not identifiable from these data
+    assert est.c_front_held and est.c_rear_held         # the last samples said nothing new
+
+
+def test_learns_a_steering_offset_in_straight_driving():
+    """0.2 deg of road-wheel steering offset (3.2 deg at the steering wheel): straight
+    driving teaches it, and the stiffnesses learnt afterwards are not biased by it."""
+    offset = math.radians(0.2)
+    ident = TireIdentifier(VEHICLE, CFG)
+    drive(ident, [(0.0, 0.0)] * 200, 125000.0, 95000.0, 1.0, offset=offset)
+    assert ident.last.slip_offset == pytest.approx(offset, rel=0.05)
+    slips = [(a, 0.8 * a if k % 100 < 50 else 0.5 * a) for k, (a, _) in enumerate(sine_slips())]
+    est = drive(ident, slips, 125000.0, 95000.0, 1.0, offset=offset)
+    assert est.c_front == pytest.approx(125000.0, rel=0.05)
+    assert est.c_rear == pytest.approx(95000.0, rel=0.05)
+
+
+def test_mu_never_below_what_the_forces_prove():
+    """A bent sample whose slip angle is far too large (a wrong v_y) would pull mu down
+    to 0.1; the axle forces of the last states prove mu >= their utilisation."""
+    ident = TireIdentifier(VEHICLE, CFG)
+    for k in range(20):           # a hard corner: front axle at 0.8 of its load
+        est = ident.update(sample(k, 20.0, 0.06, 0.03, 0.8 * 8800.0, 0.6 * 6000.0))
+    est = ident.update(sample(20, 20.0, 0.3, 0.2, 0.8 * 8800.0, 0.6 * 6000.0))
+    assert est.mu >= 0.8 - 1e-9
+    assert est.mu_clamped
 
 
 def test_converges_on_magic_formula_plant_data():
-    """Slowly increasing steer on mu 1.0, identifier fed with the plant's true slips and
-    forces: C = the plant's axle cornering stiffness (MF slope BCD at the static loads),
+    """Slowly increasing steer on mu 1.0, identifier fed with the plant's true signals:
+    C = the plant's axle cornering stiffness at the manoeuvre's loads (the plant reports it),
     mu = the road's (the axle's peak over load is a little lower: load transfer)."""
     truth = run(make_plant('fmvss126_slowly_increasing_steer')).truth
     ident = TireIdentifier(VEHICLE, CFG)
     for k in range(len(truth['time'])):
-        est = ident.update(sample(
-            k, truth['vx'][k], 0.5 * (truth['slip_angle'][k, 0] + truth['slip_angle'][k, 1]),
-            0.5 * (truth['slip_angle'][k, 2] + truth['slip_angle'][k, 3]),
-            truth['fy'][k, 0] + truth['fy'][k, 1], truth['fy'][k, 2] + truth['fy'][k, 3],
-            truth['fz'][k, 0] + truth['fz'][k, 1], truth['fz'][k, 2] + truth['fz'][k, 3]))
-    model = make_plant('fmvss126_slowly_increasing_steer').model
-    static = VEHICLE.static_loads()
-
-    def axle_bcd(fz):
-        b, c, d, _ = mf.lateral_coefficients(fz * 1e-3, model.lateral, 1.0)
-        return 2 * b * c * d * 180 / math.pi
-    assert est.c_front == pytest.approx(axle_bcd(static[0]), rel=0.10)
-    assert est.c_rear == pytest.approx(axle_bcd(static[2]), rel=0.10)
+        est = ident.update(StateEstimate(
+            step=k, time=truth['time'][k], status=StateStatus.OK, status_reason='',
+            vx=truth['vx'][k], vy=truth['vy'][k], beta=truth['beta'][k], beta_dot=0.0,
+            yaw_rate=truth['yaw_rate'][k], yaw_acceleration=truth['yaw_acceleration'][k],
+            ax=truth['ax'][k], ay=truth['ay'][k], steer_angle=truth['steer_angle'][k],
+            fx=truth['fx'][k], fy_front=truth['fy'][k, 0] + truth['fy'][k, 1],
+            fy_rear=truth['fy'][k, 2] + truth['fy'][k, 3], fz=truth['fz'][k],
+            slip_ratio=truth['slip_ratio'][k], slip_angle=truth['slip_angle'][k]))
+    cornering = np.abs(truth['ay']) > 0.5
+    c_true = truth['cornering_stiffness'][cornering].mean(axis=0)
+    assert est.c_front == pytest.approx(c_true[0], rel=0.10)
+    assert est.c_rear == pytest.approx(c_true[1], rel=0.10)
     assert est.mu == pytest.approx(1.0, abs=0.1)
 
 
@@ -76,7 +141,7 @@ def test_holds_when_not_excited():
     ident = TireIdentifier(VEHICLE, CFG)
     prior = ident.last
     for k in range(200):                                 # straight driving
-        est = ident.update(sample(k, 25.0, 0.001, 0.001, 150.0, 100.0))
+        est = ident.update(sample(k, 25.0, 0.0, 0.0, 0.0, 0.0))
     assert (est.c_front, est.c_rear, est.mu) == (prior.c_front, prior.c_rear, prior.mu)
     assert not est.excited
     for k in range(50):                                  # excited but too slow

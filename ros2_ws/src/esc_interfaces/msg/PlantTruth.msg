@@ -1,6 +1,6 @@
 # Ground truth of the vehicle plant simulator at the instant of the SensorData sample.
 # Axes ISO 8855 / REP-103: x forward, y left, z up; global frame "map" for the pose.
-uint16 VERSION=1
+uint16 VERSION=2
 uint8 FL=0
 uint8 FR=1
 uint8 RL=2
@@ -28,6 +28,8 @@ float64[4] fz                   # N, vertical load
 float64[4] slip_ratio           # 1, steady-state slip ratio
 float64[4] slip_angle           # rad, steady-state slip angle
 float64[4] mu                   # 1, road friction under each wheel
+float64[2] cornering_stiffness  # N/rad, front and rear axle: the tires' zero-slip slopes at their
+                                # current loads (the truth of TireParameters' c_front, c_rear)
 float64[4] brake_pressure       # Pa, wheel-cylinder pressure
 float64 mz_tires                # N m, yaw moment of all tire forces about the C.G.
 float64 engine_torque           # N m

@@ -120,6 +120,12 @@ def pure_longitudinal(kappa: float, fz: float, mu: float, b, mu_nominal_x: float
     return curve(100.0 * kappa, bx, cx, dx, ex)
 
 
+def cornering_stiffness(fz: float, a) -> float:
+    """dF_y / dalpha at zero slip, N/rad: the lateral curve's BCD = a3 sin(a4 atan(a5 F_z))
+    (N/deg, F_z in kN). Road friction does not change it (it scales D only)."""
+    return a[3] * math.sin(a[4] * math.atan(a[5] * max(fz, 0.0) * 1e-3)) / DEG
+
+
 def nominal_friction(coefficients, nominal_load: float) -> float:
     """Peak force / load of the unscaled curve at the nominal load (the set's own mu)."""
     fz_kn = nominal_load * 1e-3

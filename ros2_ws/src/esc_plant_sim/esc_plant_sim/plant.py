@@ -125,6 +125,7 @@ class Plant:
             fx=aux[vd.A_FX:vd.A_FX + 4].copy(), fy=aux[vd.A_FY:vd.A_FY + 4].copy(),
             fz=aux[vd.A_FZ:vd.A_FZ + 4].copy(), slip_ratio=aux[vd.A_KAPPA:vd.A_KAPPA + 4].copy(),
             slip_angle=aux[vd.A_ALPHA:vd.A_ALPHA + 4].copy(), mu=self._mu.copy(),
+            cornering_stiffness=np.array(self.model.axle_cornering_stiffness(aux[vd.A_FZ:vd.A_FZ + 4])),
             brake_pressure=pressure, mz_tires=aux[vd.A_MZ], engine_torque=aux[vd.A_TE],
             master_cylinder_pressure=cmd.master_pressure, x=s[vd.X], y=s[vd.Y], yaw=s[vd.PSI],
             lateral_displacement=s[vd.Y], distance=s[vd.DISTANCE])

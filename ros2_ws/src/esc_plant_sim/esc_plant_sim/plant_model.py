@@ -12,7 +12,7 @@ import numpy as np
 from esc_common.validation import ConfigError, Fields
 from esc_common.vehicle import PLANT_PHYSICS, POSITIVE, CarData, VehicleFile, read_car
 from esc_plant_sim import vehicle_dynamics as vd
-from esc_plant_sim.magic_formula import nominal_friction
+from esc_plant_sim.magic_formula import cornering_stiffness, nominal_friction
 
 #: Time constant of the accelerations that drive the load transfer (s).
 LOAD_TRANSFER_TIME_CONSTANT = 0.01
@@ -58,6 +58,13 @@ class PlantModel:
     lateral: np.ndarray         # a0..a8
     longitudinal: np.ndarray    # b0..b8
     nominal_load: float
+
+    def axle_cornering_stiffness(self, fz) -> tuple[float, float]:
+        """Effective cornering stiffness of the front and rear axle (N/rad) at the wheel
+        loads ``fz`` (FL, FR, RL, RR): the sum of the two tires' zero-slip slopes, each at
+        its own load. The truth an identifier of the brush model's C_f, C_r aims at."""
+        c = [cornering_stiffness(float(f), self.lateral) for f in fz]
+        return c[0] + c[1], c[2] + c[3]
 
 
 def _tire(tire: Fields, where: str) -> MagicFormulaTire:

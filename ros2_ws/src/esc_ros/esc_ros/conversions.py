@@ -71,8 +71,8 @@ def sensor_message(s: SensorSample, period_ns: int) -> SensorData:
 
 _TRUTH_FIELDS = ('vx', 'vy', 'beta', 'yaw_rate', 'yaw_acceleration', 'ax', 'ay', 'roll',
                  'roll_rate', 'steering_wheel_angle', 'steer_angle', 'wheel_speed', 'fx', 'fy',
-                 'fz', 'slip_ratio', 'slip_angle', 'mu', 'brake_pressure', 'mz_tires',
-                 'engine_torque', 'master_cylinder_pressure', 'x', 'y', 'yaw',
+                 'fz', 'slip_ratio', 'slip_angle', 'mu', 'cornering_stiffness', 'brake_pressure',
+                 'mz_tires', 'engine_torque', 'master_cylinder_pressure', 'x', 'y', 'yaw',
                  'lateral_displacement', 'distance')
 
 
@@ -131,17 +131,23 @@ def state_from_msg(msg: VehicleState) -> StateEstimate:
         brake_pressure=np.array(msg.brake_pressure, dtype=float))
 
 
+_TIRE_FLOATS = ('c_front', 'c_rear', 'mu', 'confidence', 'c_front_variance', 'c_rear_variance',
+                'mu_variance', 'excitation_front', 'excitation_rear', 'slip_offset')
+_TIRE_FLAGS = ('excited', 'c_front_held', 'c_rear_held', 'mu_held', 'c_front_clamped',
+               'c_rear_clamped', 'mu_clamped')
+
+
 def tires_to_msg(t: TireEstimate, stamp: Time) -> TireParameters:
     msg = TireParameters(version=TireParameters.VERSION, step=int(t.step),
-                         c_front=float(t.c_front), c_rear=float(t.c_rear), mu=float(t.mu),
-                         confidence=float(t.confidence), excited=bool(t.excited))
+                         **{n: float(getattr(t, n)) for n in _TIRE_FLOATS},
+                         **{n: bool(getattr(t, n)) for n in _TIRE_FLAGS})
     msg.header.stamp = stamp
     return msg
 
 
 def tires_from_msg(msg: TireParameters) -> TireEstimate:
-    return TireEstimate(step=int(msg.step), c_front=msg.c_front, c_rear=msg.c_rear, mu=msg.mu,
-                        confidence=msg.confidence, excited=msg.excited)
+    return TireEstimate(step=int(msg.step), **{n: getattr(msg, n) for n in _TIRE_FLOATS},
+                        **{n: bool(getattr(msg, n)) for n in _TIRE_FLAGS})
 
 
 def command_to_msgs(c: YawMoment, stamp: Time, solve_time: float

@@ -1,7 +1,9 @@
 """Desired yaw rate (paper Sec. IV-A): a linear bicycle reference with its own state.
 
-The reference car is the linear car the driver expects (nominal cornering stiffnesses
-of the vehicle file). Its state [beta_ref, r_ref] is advanced every control step by the
+The reference car is the linear car the driver expects: this car's own linear response,
+with the cornering stiffnesses the tire identifier has learnt (the calibration's priors
+until it has; a wrong prior then costs no intervention once the tires are identified).
+Its state [beta_ref, r_ref] is advanced every control step by the
 driver's steering and the current v_x and never reset to the measured state (were it
 reset, r_d ~ r and the MPC would do nothing). The N desired yaw rates over the horizon
 are predicted from that state holding the current steering and v_x, then truncated by
@@ -24,6 +26,11 @@ class ReferenceModel:
 
     def reset(self) -> None:
         self.state = np.zeros(2)
+
+    def set_stiffness(self, c_front: float, c_rear: float) -> None:
+        """The identified axle cornering stiffnesses (N/rad) of the reference car."""
+        if (c_front, c_rear) != (self.tires.c_front, self.tires.c_rear):
+            self.tires = AxleForces(c_front, c_rear)
 
     def advance(self, delta: float, vx: float) -> np.ndarray:
         """Move the reference car one control period; returns [beta_ref, r_ref]."""

@@ -204,6 +204,7 @@ class Supervisor:
                               f'{cfg.min_speed} m/s')
 
         delta = s.steer_angle
+        self.reference.set_stiffness(t.c_front, t.c_rear)
         beta_ref, _ = self.reference.advance(delta, vx)
         front, rear, lin_f, lin_r = self._axles(s, t)
         r_limit = yaw_rate_limit(front.force_max, rear.force_max, self.v.mass, vx)

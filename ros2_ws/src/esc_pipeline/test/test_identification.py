@@ -1,0 +1,61 @@
+"""Tire identification in the closed loop from wrong priors, against the plant's truth
+(its effective axle cornering stiffness at the manoeuvre's loads)."""
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from esc_common.vehicle import load_vehicle
+from esc_pipeline.closed_loop import run_closed_loop
+
+
+def identify(scenario: str, car: str, scale: float):
+    prior = load_vehicle(car)
+    calibration = replace(prior, cornering_stiffness_front=scale * prior.cornering_stiffness_front,
+                          cornering_stiffness_rear=scale * prior.cornering_stiffness_rear)
+    run = run_closed_loop(scenario, 'proposed', car, esc_vehicle=calibration)
+    truth = run.recording.truth
+    n = len(run.outputs)
+    cornering = np.abs(truth['ay'][:n]) > 0.5
+    c_true = truth['cornering_stiffness'][:n][cornering].mean(axis=0)
+    return run.outputs[-1].tires, c_true, calibration, prior
+
+
+def understeer_gradient(v, c_front: float, c_rear: float) -> float:
+    return v.mass / v.wheelbase * (v.lr / c_front - v.lf / c_rear)
+
+
+@pytest.mark.parametrize('car', ['d_class_sedan', 'mid_size_suv'])
+@pytest.mark.parametrize('scale', [0.6, 1.5])
+def test_a_lane_change_identifies_the_tires_from_wrong_priors(car, scale):
+    """After moderate_lane_change: understeer gradient within 5 %, C_f and C_r within
+    20 % and closer to the truth than the prior."""
+    est, c_true, calibration, v = identify('moderate_lane_change', car, scale)
+    assert understeer_gradient(v, est.c_front, est.c_rear) == pytest.approx(
+        understeer_gradient(v, *c_true), rel=0.05)
+    for got, true, prior in ((est.c_front, c_true[0], calibration.cornering_stiffness_front),
+                             (est.c_rear, c_true[1], calibration.cornering_stiffness_rear)):
+        assert got == pytest.approx(true, rel=0.20)
+        assert abs(got - true) < abs(prior - true)
+
+
+@pytest.mark.parametrize('scale', [0.6, 1.5])
+def test_the_iso_lane_change_identifies_the_sedan_within_ten_percent(scale):
+    est, c_true, _, _ = identify('iso3888_2_double_lane_change', 'd_class_sedan', scale)
+    assert est.c_front == pytest.approx(c_true[0], rel=0.10)
+    assert est.c_rear == pytest.approx(c_true[1], rel=0.10)
+
+
+@pytest.mark.parametrize('scenario', ['paper_high_mu_turn_brake', 'paper_low_mu_slalom_brake'])
+def test_mu_is_never_below_what_the_forces_prove(scenario):
+    """At every step the mu used is >= 0.9 x the largest axle sqrt(F_x^2 + F_y^2) / F_z of
+    the states it was made from (3-step mean), and at the end within 0.1 of the road."""
+    run = run_closed_loop(scenario, 'proposed')
+    used = run.series(lambda o: o.tires.mu)
+    util = run.series(lambda o: max(
+        np.hypot(o.state.fx[0] + o.state.fx[1], o.state.fy_front) / (o.state.fz[0] + o.state.fz[1]),
+        np.hypot(o.state.fx[2] + o.state.fx[3], o.state.fy_rear) / (o.state.fz[2] + o.state.fz[3])))
+    mean3 = np.convolve(util, np.ones(3) / 3.0)[:len(util)]
+    assert np.all(used[1:] >= 0.9 * mean3[:-1])
+    road = run.recording.truth['mu'][len(used) - 1].mean()
+    assert used[-1] == pytest.approx(road, abs=0.1)
