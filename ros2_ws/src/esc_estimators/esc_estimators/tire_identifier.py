@@ -95,7 +95,7 @@ class IdentifierConfig:
     measurement_noise: float = spec('variance of F_y / F_z residuals', 1e-9, 1.0)
     min_slip_angle: float = spec('|alpha| below which a sample does not teach mu, rad', 0.0, 0.2)
     bent_ratio: float = spec('|F_y| / (C |tan alpha|) below which a sample is on the bent or '
-                             'sliding part and teaches mu', 0.0, 1.0)
+                             'sliding part and teaches mu', 0.0, 1.0, below='linear_ratio')
     floor_steps: int = spec('states over which the axle utilisation is averaged (3-step mean)', 1, 50)
     floor_memory_s: float = spec('mu stays above the largest averaged utilisation of this past '
                                  'window, s (the road does not change faster)', 0.0, 5.0)
