@@ -9,11 +9,11 @@ rosbag2_bagfile_information:
   files:
   - duration:
       nanoseconds: 8000000000
-    message_count: 3285
+    message_count: 3295
     path: high_mu_proposed.mcap
     starting_time:
       nanoseconds_since_epoch: 0
-  message_count: 3285
+  message_count: 3295
   relative_file_paths:
   - high_mu_proposed.mcap
   ros_distro: jazzy
@@ -86,7 +86,7 @@ rosbag2_bagfile_information:
         reliability: reliable
       serialization_format: cdr
       type: esc_interfaces/msg/PlantTruth
-      type_description_hash: RIHS01_303a8ef9cc7cce832c2d4bd8e6500f9985b22f80e43e949921e362b03f3ee256
+      type_description_hash: RIHS01_4a67d1054e6c56c24a5a3d36b2e2de1747684c6ef3fa25ea95c48845bab2db9c
   - message_count: 401
     topic_metadata:
       name: /esc/vehicle_state
@@ -130,7 +130,7 @@ rosbag2_bagfile_information:
         reliability: reliable
       serialization_format: cdr
       type: esc_interfaces/msg/TireParameters
-      type_description_hash: RIHS01_a6be16f4b54379bd38cefcb044e93702521f0f2470b96d870581e78f35b30d10
+      type_description_hash: RIHS01_1ed1cb2eec37b0c4d28e1007b297ecf0bd55b7ac63415aa459fed6ba7e25715c
   - message_count: 401
     topic_metadata:
       name: /esc/yaw_moment_command
@@ -197,7 +197,7 @@ rosbag2_bagfile_information:
       serialization_format: cdr
       type: esc_interfaces/msg/BrakeCommand
       type_description_hash: RIHS01_566ec32a00cabec49d7eb472b4e57f7f23462269aa9607b8fada69be459a8f4d
-  - message_count: 77
+  - message_count: 87
     topic_metadata:
       name: /diagnostics
       offered_qos_profiles:
