@@ -83,6 +83,7 @@ class StateEstimate:
     slip_angle: np.ndarray
     sensor_faults: int = 0                 # bit mask of sensor signals not believed
     sensor_faults_latched: int = 0         # bit mask of signals latched faulty
+    sensor_faults_cross_check: int = 0     # of sensor_faults: flagged by a qualified cross-check
     degraded_causes: int = 0               # Degraded flags (0 when OK)
     master_cylinder_pressure: float = 0.0  # Pa, believed driver demand
     brake_pressure: np.ndarray = field(default_factory=lambda: np.zeros(4))  # Pa, believed

@@ -22,7 +22,10 @@ tire_identifier:
     min_slip_angle: 0.01
     bent_ratio: 0.7
     floor_steps: 3
+    floor_fraction: 0.9           # mu >= 0.9 x what the forces proved (force and load errors)
     floor_memory_s: 0.4           # what the forces proved stays proven for 0.4 s
+    rollback_s: 0.6               # longer than the sensor monitor's slowest detection here (0.52 s)
+    snapshot_period: 0.1
     min_speed: 10.0
     stiffness_bounds: [0.3, 3.0]
     mu_bounds: [0.1, 1.3]

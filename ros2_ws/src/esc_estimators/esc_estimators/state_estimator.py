@@ -247,6 +247,8 @@ class VehicleStateEstimator:
             steer_angle=delta, fx=fx, fy_front=fy_front, fy_rear=fy_rear, fz=fz,
             slip_ratio=slip_ratio, slip_angle=slip_angle, sensor_faults=checked.faulty,
             sensor_faults_latched=checked.latched, degraded_causes=causes,
+            sensor_faults_cross_check=sum(BIT[n] for n, why in checked.reasons.items()
+                                          if why.startswith('cross_check')),
             master_cylinder_pressure=s.master_cylinder_pressure,
             brake_pressure=np.array(s.brake_pressure, dtype=float))
 

@@ -46,9 +46,20 @@ curve (measured |F_y| / (C |tan alpha|) below ``bent_ratio``, alpha from the sta
 one-parameter RLS step on mu / mu_prior with the gradient
     dF/dmu = F_z (1 - (1 - u)^3 - 3 u (1 - u)^2) mu / mu_y      (F_z mu / mu_y once sliding);
 the two axles' mu are fused by their information (1 / variance). The force proves a lower
-bound: mu is never below the largest axle utilisation sqrt(F_x^2 + F_y^2) / F_z of the
-last ``floor_steps`` states (their mean), whatever a bent sample suggests.
+bound: mu is never below ``floor_fraction`` (0.9: the estimated forces and loads have
+errors, and a floor taken as a maximum over noisy samples would creep up) of the largest
+axle utilisation sqrt(F_x^2 + F_y^2) / F_z of the last ``floor_steps`` states (their mean,
+remembered for ``floor_memory_s``), whatever a bent sample suggests; the forces need no
+v_y, so the floor holds while the v_y observer converges after a restart too.
 ``confidence`` = 1 - sqrt(variance of mu / initial variance).
+
+Faults: nothing is learnt from a state whose lateral channels are flagged. A channel that
+a model cross-check newly flags (VehicleState ``sensor_faults_cross_check``) was already
+wrong while the sensor monitor qualified it (up to half a second here): the identifier
+then rolls back to what it knew ``rollback_s`` before (snapshots every
+``snapshot_period``), forgetting what that fault taught, except a lower mu (a rollback
+never gives back grip). A range or rate fault is caught in the sample it happens and
+needs no rollback.
 """
 from collections import deque
 from dataclasses import dataclass
@@ -97,8 +108,14 @@ class IdentifierConfig:
     bent_ratio: float = spec('|F_y| / (C |tan alpha|) below which a sample is on the bent or '
                              'sliding part and teaches mu', 0.0, 1.0, below='linear_ratio')
     floor_steps: int = spec('states over which the axle utilisation is averaged (3-step mean)', 1, 50)
+    floor_fraction: float = spec('share of the proven utilisation mu may not go below (the '
+                                 'rest: errors of the estimated forces and loads)', 0.0, 1.0)
     floor_memory_s: float = spec('mu stays above the largest averaged utilisation of this past '
                                  'window, s (the road does not change faster)', 0.0, 5.0)
+    rollback_s: float = spec('a channel newly flagged by a cross-check discards what was '
+                             'learnt over this past time (the monitor qualifies a fault first), s',
+                             0.0, 10.0)
+    snapshot_period: float = spec('period of the rollback snapshots, s', 0.001, 1.0)
     min_speed: float = spec('no identification below this speed, m/s', 0.0, 50.0)
     stiffness_bounds: tuple[float, ...] = spec('C bounds as multiples of the prior [low, high]',
                                                0.05, 20.0, ordered=True)
@@ -216,6 +233,13 @@ def lateral_quantities_trusted(state: StateEstimate) -> bool:
         and not state.sensor_faults & LATERAL_SIGNALS
 
 
+def forces_trusted(state: StateEstimate) -> bool:
+    """The state's axle forces may be believed (they come from a_y, r', delta, F_x; not from
+    v_y): a valid state whose lateral channels are all believed, whether or not its v_y
+    observer has converged."""
+    return state.status != StateStatus.INVALID and not state.sensor_faults & LATERAL_SIGNALS
+
+
 def axle_utilisation(state: StateEstimate) -> float:
     """Largest axle sqrt(F_x^2 + F_y^2) / F_z of a state: what its forces prove of mu."""
     out = 0.0
@@ -268,36 +292,72 @@ class TireIdentifier:
         self.rear = FrictionIdentifier(vehicle.mu_prior, config)
         self.utilisation: deque[float] = deque(maxlen=config.floor_steps)
         self.proven: deque[float] = deque(maxlen=max(1, round(config.floor_memory_s / config.period)))
+        self.faults = 0                      # lateral cross-check faults of the last state
+        # (step, learnt) every snapshot_period over the last rollback_s
+        self.snapshots: deque[tuple[int, tuple]] = deque(
+            [(-1, self._learnt())], maxlen=max(1, round(config.rollback_s / config.snapshot_period)) + 1)
         self.last = self._estimate(-1, False, False, False)
+
+    def _learnt(self) -> tuple:
+        """What the data taught (restored by a rollback)."""
+        st = self.stiffness
+        return (st.theta.copy(), st.p.copy(), self.front.theta, self.front.var,
+                self.rear.theta, self.rear.var)
+
+    def _roll_back(self) -> None:
+        """A lateral channel was just flagged: the samples since the oldest snapshot may
+        have carried the fault while the monitor qualified it; forget what they taught,
+        except a lower mu (a rollback never gives back grip: overestimated friction is
+        the dangerous side)."""
+        st = self.stiffness
+        theta, p, front, front_var, rear, rear_var = self.snapshots[0][1]
+        st.theta, st.p = theta.copy(), p.copy()
+        for axle, old, old_var in ((self.front, front, front_var), (self.rear, rear, rear_var)):
+            if old < axle.theta:
+                axle.theta, axle.var = old, old_var
+        self.snapshots = deque([self.snapshots[0]], maxlen=self.snapshots.maxlen)
+        self.utilisation.clear()
+        self.proven.clear()
+
+    def _snapshot(self, step: int) -> None:
+        every = max(1, round(self.cfg.snapshot_period / self.cfg.period))
+        if step % every == 0:
+            self.snapshots.append((step, self._learnt()))
 
     def update(self, state: StateEstimate) -> TireEstimate:
         """Learn from one state estimate; returns the estimate for the next step."""
         cfg = self.cfg
+        qualified = state.sensor_faults_cross_check & LATERAL_SIGNALS
+        new_faults = qualified & ~self.faults
+        self.faults = qualified
+        if new_faults:
+            self._roll_back()
+        self._snapshot(state.step)
         trusted = lateral_quantities_trusted(state)
-        usable = trusted and state.vx >= cfg.min_speed
         fzf, fzr = state.fz[0] + state.fz[1], state.fz[2] + state.fz[3]
         fxf, fxr = state.fx[0] + state.fx[1], state.fx[2] + state.fx[3]
         finite = fzf > 0.0 and fzr > 0.0 and all(math.isfinite(x) for x in (
             state.fy_front, state.fy_rear, fxf, fxr, state.yaw_rate, state.steer_angle, state.ay))
+        forces = forces_trusted(state) and finite and state.vx > 0.0
         c_taught = mu_taught = False
         self.stiffness.taught[:] = False
-        if trusted and finite and state.vx > 0.0:
+        if forces:
             tau = self.v.relaxation_length / max(state.vx, 0.5)
             lag = 1.0 - math.exp(-cfg.period / tau)
             self.lagged_slip += lag * (np.array([
                 0.5 * (state.slip_angle[0] + state.slip_angle[1]),
                 0.5 * (state.slip_angle[2] + state.slip_angle[3])]) - self.lagged_slip)
-            z, forces = self._matched(state, lag)
-            if usable:
-                c_taught = self._teach_stiffness(state, z, *forces)
+            z, matched = self._matched(state, lag)
+            if trusted and state.vx >= cfg.min_speed:
+                c_taught = self._teach_stiffness(state, z, *matched)
                 mu_taught = self._teach_friction(state, fzf, fzr, fxf, fxr)
         else:
             self.matched.reset()
         floored = False
-        if trusted and finite:
+        if forces:
             self.utilisation.append(axle_utilisation(state))
             self.proven.append(sum(self.utilisation) / len(self.utilisation))
-            floor = min(max(self.proven), cfg.mu_bounds[1])
+            floor = min(cfg.floor_fraction * max(self.proven), cfg.mu_bounds[1])
             for axle in (self.front, self.rear):
                 if axle.mu < floor:
                     axle.raise_to(floor)

@@ -1,6 +1,6 @@
 # Vehicle state estimated from SensorData (paper Sec. II estimators block).
 # Axes ISO 8855 / REP-103: x forward, y left, z up. SI units.
-uint16 VERSION=2
+uint16 VERSION=3
 uint8 FL=0
 uint8 FR=1
 uint8 RL=2
@@ -39,6 +39,8 @@ float64[4] slip_angle           # rad, alpha, positive gives positive (leftward)
 # wheel_speed[0..3], brake_pressure[0..3]
 uint32 sensor_faults            # signals not believed in this sample (substituted or held)
 uint32 sensor_faults_latched    # signals latched faulty for the rest of the drive (telltale)
+uint32 sensor_faults_cross_check  # of sensor_faults: flagged by a model cross-check, qualified over
+                                  # time, so the fault may predate the flag (the identifier rolls back)
 uint8 DEGRADED_SENSOR=1         # degraded_causes bits: a channel substituted or held,
 uint8 DEGRADED_LOW_SPEED=2      #   v_x below min_speed,
 uint8 DEGRADED_CONVERGING=4     #   lateral observer converging after a (re)start,

@@ -39,6 +39,15 @@ def test_a_lane_change_identifies_the_tires_from_wrong_priors(car, scale):
         assert abs(got - true) < abs(prior - true)
 
 
+@pytest.mark.parametrize('car', ['d_class_sedan', 'mid_size_suv'])
+@pytest.mark.parametrize('scale', [0.6, 1.5])
+def test_the_identification_drive_gets_both_stiffnesses_within_ten_percent(car, scale):
+    """The shipped identification drive (steering sweep 0.2-0.8 Hz at 80 km/h)."""
+    est, c_true, _, _ = identify('identification_sweep', car, scale)
+    assert est.c_front == pytest.approx(c_true[0], rel=0.10)
+    assert est.c_rear == pytest.approx(c_true[1], rel=0.10)
+
+
 @pytest.mark.parametrize('scale', [0.6, 1.5])
 def test_the_iso_lane_change_identifies_the_sedan_within_ten_percent(scale):
     est, c_true, _, _ = identify('iso3888_2_double_lane_change', 'd_class_sedan', scale)

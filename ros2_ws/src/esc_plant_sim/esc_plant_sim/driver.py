@@ -113,6 +113,29 @@ class SineSteering:
         return self.direction * self.amplitude * math.sin(2.0 * math.pi * self.frequency * tau)
 
 
+@dataclass(frozen=True)
+class SweepSteering:
+    """Frequency sweep (ISO 7401-style identification drive): a sine whose frequency rises
+    linearly from ``f_start`` to ``f_end`` over ``duration`` from ``start``, the phase
+    2 pi (f_start tau + (f_end - f_start) tau^2 / (2 duration))."""
+
+    open_loop = True
+
+    amplitude: float
+    f_start: float
+    f_end: float
+    start: float
+    duration: float
+    direction: float
+
+    def __call__(self, t: float, pose: Pose) -> float:
+        tau = t - self.start
+        if tau <= 0.0 or tau >= self.duration:
+            return 0.0
+        phase = self.f_start * tau + 0.5 * (self.f_end - self.f_start) * tau * tau / self.duration
+        return self.direction * self.amplitude * math.sin(2.0 * math.pi * phase)
+
+
 class PathFollower:
     """Pure-pursuit driver on a polyline path (global X, Y in m).
 

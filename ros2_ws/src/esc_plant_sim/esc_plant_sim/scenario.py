@@ -23,7 +23,7 @@ DEG = math.pi / 180.0
 BAR = 1e5
 KMH = 1.0 / 3.6
 
-STEERING_TYPES = ('table', 'sine_with_dwell', 'ramp', 'sine', 'path')
+STEERING_TYPES = ('table', 'sine_with_dwell', 'ramp', 'sine', 'sweep', 'path')
 PATH_KINDS = ('iso3888_2', 'lane_change', 'circle')
 
 
@@ -177,6 +177,14 @@ def _build_driver(fields: Fields, vehicle: CarData | None, initial_speed: float)
             frequency=steer.number('frequency_hz', 0.01, 10.0),
             start=steer.number('start_s', 0.0, 3600.0),
             cycles=steer.number('cycles', 0.0, 1000.0, strict_low=True),
+            direction=_direction(steer))
+    elif kind == 'sweep':
+        steering = drv.SweepSteering(
+            amplitude=steer.number('amplitude_deg', 0.0, 1080.0) * DEG,
+            f_start=steer.number('frequency_start_hz', 0.01, 10.0),
+            f_end=steer.number('frequency_end_hz', 0.01, 10.0),
+            start=steer.number('start_s', 0.0, 3600.0),
+            duration=steer.number('duration_s', 0.0, 3600.0, strict_low=True),
             direction=_direction(steer))
     else:
         steering = _build_path_follower(steer, vehicle)

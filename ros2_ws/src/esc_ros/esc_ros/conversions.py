@@ -101,6 +101,7 @@ def state_to_msg(s: StateEstimate, stamp: Time) -> VehicleState:
     msg = VehicleState(version=VehicleState.VERSION, step=int(s.step), status=int(s.status),
                        status_reason=s.status_reason, sensor_faults=int(s.sensor_faults),
                        sensor_faults_latched=int(s.sensor_faults_latched),
+                       sensor_faults_cross_check=int(s.sensor_faults_cross_check),
                        degraded_causes=int(s.degraded_causes),
                        master_cylinder_pressure=float(s.master_cylinder_pressure))
     msg.header.stamp = stamp
@@ -126,6 +127,7 @@ def state_from_msg(msg: VehicleState) -> StateEstimate:
         slip_ratio=np.array(msg.slip_ratio, dtype=float),
         slip_angle=np.array(msg.slip_angle, dtype=float), sensor_faults=int(msg.sensor_faults),
         sensor_faults_latched=int(msg.sensor_faults_latched),
+        sensor_faults_cross_check=int(msg.sensor_faults_cross_check),
         degraded_causes=int(msg.degraded_causes),
         master_cylinder_pressure=msg.master_cylinder_pressure,
         brake_pressure=np.array(msg.brake_pressure, dtype=float))
