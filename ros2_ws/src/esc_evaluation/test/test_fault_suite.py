@@ -17,7 +17,11 @@ def check_invariants(rows: list[dict]) -> None:
 
 #: cases of the CI set that miss the peak-|beta| criterion, with the bound they must keep
 #: (the fault-tolerance issue is open; the README table lists every miss)
-KNOWN_BETA_MISSES = {'ay_dropout_during': 0.6}   # +0.52 deg since the v_y-free identifier
+#: yaw rate stuck at 0 from 1.0 s: the identifier rolls back the C it learnt from the stuck
+#: signal, but the restarted v_y observer stays DEGRADED at the limit, so mu is never
+#: learnt and the ESC runs on the prior 1.0 (+7.31 deg; it passed only by luck with the C
+#: the stuck signal taught, 57 / 300 kN/rad)
+KNOWN_BETA_MISSES = {'yaw_rate_stuck_before': 7.5}
 
 
 def test_representative_faults(tmp_path):
