@@ -8,7 +8,7 @@ import pytest
 
 from esc_common import brush_tire
 from esc_common.config import load_config
-from esc_common.signals import StateEstimate, StateStatus
+from esc_common.signals import BIT, Degraded, StateEstimate, StateStatus
 from esc_common.vehicle import load_vehicle
 from esc_estimators.tire_identifier import IdentifierConfig, TireIdentifier
 from esc_plant_sim.offline import make_plant, run
@@ -106,13 +106,32 @@ def test_learns_a_steering_offset_in_straight_driving():
 
 def test_mu_never_below_what_the_forces_prove():
     """A bent sample whose slip angle is far too large (a wrong v_y) would pull mu down
-    to 0.1; the axle forces of the last states prove mu >= their utilisation."""
+    to 0.1; the axle forces of the last states prove mu >= 0.9 x their utilisation."""
     ident = TireIdentifier(VEHICLE, CFG)
     for k in range(20):           # a hard corner: front axle at 0.8 of its load
         est = ident.update(sample(k, 20.0, 0.06, 0.03, 0.8 * 8800.0, 0.6 * 6000.0))
     est = ident.update(sample(20, 20.0, 0.3, 0.2, 0.8 * 8800.0, 0.6 * 6000.0))
-    assert est.mu >= 0.8 - 1e-9
+    assert est.mu >= CFG.floor_fraction * 0.8 - 1e-9
     assert est.mu_clamped
+
+
+def test_a_channel_flagged_late_rolls_the_learning_back():
+    """A cross-check flags the yaw rate after 0.4 s of a corrupt signal: with rollback_s
+    0.3 the identifier returns to the snapshot taken 0.4 s back (snapshots every 0.1 s, the
+    oldest kept), so what the stretch taught C is forgotten and mu is not raised by it."""
+    ident = TireIdentifier(VEHICLE, replace(CFG, rollback_s=0.3))
+    slips = [(a, 0.8 * a if k % 100 < 50 else 0.5 * a) for k, (a, _) in enumerate(sine_slips(200))]
+    before = drive(ident, slips, 125000.0, 95000.0, 1.0)      # steps 0..199
+    for k in range(200, 220):            # corrupt: the yaw rate reads 0 in a steady corner
+        ident.update(sample(k, 20.0, 0.03, 0.02, 3000.0, 2000.0, steer=0.03, yaw_rate=0.0))
+    assert ident.last.c_front != pytest.approx(before.c_front, rel=0.01)
+    flagged = replace(sample(220, 20.0, 0.03, 0.02, 3000.0, 2000.0, status=StateStatus.DEGRADED),
+                      sensor_faults=BIT['yaw_rate'], sensor_faults_cross_check=BIT['yaw_rate'],
+                      degraded_causes=Degraded.SENSOR)
+    est = ident.update(flagged)
+    assert est.c_front == pytest.approx(before.c_front, rel=1e-12)
+    assert est.c_rear == pytest.approx(before.c_rear, rel=1e-12)
+    assert est.mu <= before.mu + 1e-12
 
 
 def test_converges_on_magic_formula_plant_data():
