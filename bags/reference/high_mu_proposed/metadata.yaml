@@ -9,11 +9,11 @@ rosbag2_bagfile_information:
   files:
   - duration:
       nanoseconds: 8000000000
-    message_count: 3295
+    message_count: 3292
     path: high_mu_proposed.mcap
     starting_time:
       nanoseconds_since_epoch: 0
-  message_count: 3295
+  message_count: 3292
   relative_file_paths:
   - high_mu_proposed.mcap
   ros_distro: jazzy
@@ -108,7 +108,7 @@ rosbag2_bagfile_information:
         reliability: reliable
       serialization_format: cdr
       type: esc_interfaces/msg/VehicleState
-      type_description_hash: RIHS01_51217c46045250d4b4d6ae4a914c4c54926f741baf3aa2c0a87d916b60f98af8
+      type_description_hash: RIHS01_320099f7efa30d986ddddf49b7a52a8754540bd264d5d3bcd0d4c8c34752e9b2
   - message_count: 401
     topic_metadata:
       name: /esc/tire_parameters
@@ -197,7 +197,7 @@ rosbag2_bagfile_information:
       serialization_format: cdr
       type: esc_interfaces/msg/BrakeCommand
       type_description_hash: RIHS01_566ec32a00cabec49d7eb472b4e57f7f23462269aa9607b8fada69be459a8f4d
-  - message_count: 87
+  - message_count: 84
     topic_metadata:
       name: /diagnostics
       offered_qos_profiles:
