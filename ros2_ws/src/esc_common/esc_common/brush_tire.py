@@ -1,5 +1,6 @@
 """Combined-slip brush tire model of the controller (paper eq. 14-17) and its uses:
-local linearization (eq. 18-19), force available under the friction ellipse, inverse.
+local linearization (eq. 18-19) of an axle curve or per tire, force available under the
+friction ellipse, inverse.
 
 Sign convention (ISO 8855): positive slip angle gives positive (leftward) lateral force,
 negative slip ratio (braking) gives negative longitudinal force. Scalar functions on
@@ -67,6 +68,26 @@ def linearize(alpha0: float, c_alpha: float, mu: float, fz: float) -> Linearizat
     force = lateral_force(alpha0, c_alpha, mu, fz)
     slope = c_alpha * (1.0 - u) ** 2 * (1.0 + t * t) if u < 1.0 else 0.0
     return Linearization(slope, force - slope * alpha0, force)
+
+
+#: slip-angle step of the per-tire slope's central difference, rad
+SLOPE_STEP = 1e-5
+
+
+def linearize_axle(alpha_axle: float, alphas, kappas, fzs, c_x: float, c_alpha_tire: float,
+                   mu: float) -> Linearization:
+    """Eq. 18-19 per tire, summed over an axle: each tire's combined-slip curve (eq. 14-17)
+    linearised in the slip angle at its own kappa_i, alpha_i and F_z,i, so that
+    F_y,axle ~= slope * alpha_axle + intercept passes through the sum of the tires' forces
+    at the current slips with the sum of their slopes (the tires' slip angles differ from
+    the axle's by a fixed offset over the step)."""
+    slope = force = 0.0
+    for alpha, kappa, fz in zip(alphas, kappas, fzs, strict=True):
+        force += forces(kappa, math.tan(alpha), c_x, c_alpha_tire, mu, fz)[1]
+        up = forces(kappa, math.tan(alpha + SLOPE_STEP), c_x, c_alpha_tire, mu, fz)[1]
+        down = forces(kappa, math.tan(alpha - SLOPE_STEP), c_x, c_alpha_tire, mu, fz)[1]
+        slope += (up - down) / (2.0 * SLOPE_STEP)
+    return Linearization(slope, force - slope * alpha_axle, force)
 
 
 def available_lateral(mu: float, fz: float, fx: float) -> float:

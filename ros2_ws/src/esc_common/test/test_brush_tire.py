@@ -85,3 +85,28 @@ def test_array_versions_match_the_scalar_ones():
     for i, f in enumerate(forces):
         a, c = bt.slip_angle_for_force(f, C, MU, FZ)
         assert alpha[i] == pytest.approx(a) and clamped[i] == c
+
+
+def test_per_tire_linearisation_of_two_equal_tires_is_the_axle_curve():
+    """Two tires with half the axle's C and load each, no slip ratio: the brush model is
+    homogeneous in (C, F_z), so the per-tire sum is the axle curve's eq. 18-19."""
+    for alpha in (0.0, 0.02, 0.05, -0.08):
+        axle = bt.linearize(alpha, 120000.0, 0.9, 8000.0)
+        tires = bt.linearize_axle(alpha, (alpha, alpha), (0.0, 0.0), (4000.0, 4000.0),
+                                          120000.0, 60000.0, 0.9)
+        assert tires.force == pytest.approx(axle.force, rel=1e-9, abs=1e-9)
+        assert tires.slope == pytest.approx(axle.slope, rel=1e-4)   # central difference
+        assert tires.intercept == pytest.approx(axle.intercept, rel=1e-4, abs=1e-2)
+
+
+def test_per_tire_linearisation_sees_braking_and_load_transfer():
+    """A braked tire (kappa -0.05) is laterally softer than a free one, and a load moved
+    to the outer tire lowers the axle's slope at the limit."""
+    free = bt.linearize_axle(0.03, (0.03, 0.03), (0.0, 0.0), (4000.0, 4000.0),
+                                     120000.0, 60000.0, 0.9)
+    braked = bt.linearize_axle(0.03, (0.03, 0.03), (-0.05, -0.05), (4000.0, 4000.0),
+                                       120000.0, 60000.0, 0.9)
+    assert braked.slope < free.slope and abs(braked.force) < abs(free.force)
+    shifted = bt.linearize_axle(0.03, (0.03, 0.03), (0.0, 0.0), (2000.0, 6000.0),
+                                        120000.0, 60000.0, 0.9)
+    assert shifted.slope < free.slope

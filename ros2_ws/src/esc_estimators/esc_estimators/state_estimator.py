@@ -70,6 +70,8 @@ class EstimatorConfig(MonitorConfig):
     free_wheel_pressure: float = spec('wheel pressure below which a wheel counts as free, Pa',
                                       0.0, 5e6)
     free_wheel_slip: float = spec('|slip| below which a wheel may correct v_x', 0.0, 0.5)
+    free_wheel_drive_slip: float = spec('a driven wheel counts as free while its drive torque '
+                                        'would make at most this slip, T / (R C_x)', 0.0, 0.1)
     lateral_gain: float = spec('v_y correction gain of the tire-model observer, 1/s', 0.0, 100.0)
     linear_utilisation: float = spec('axle utilisation |F_y| / F_y,max below which the tire '
                                      'model is fully trusted', 0.0, 1.0,
@@ -284,8 +286,10 @@ class VehicleStateEstimator:
             return self.vx
         predicted = self.vx + dt * (ax + r * self.vy)
         slip = (wheel_vx - predicted) / max(abs(predicted), V_MIN)
-        driven = self.drive_share > 0.0
-        torque_free = ~driven | (abs(s.engine_torque) * self.v.overall_ratio < 100.0)
+        wheel_torque = abs(s.engine_torque) * self.v.overall_ratio * self.v.driveline_efficiency \
+            * self.drive_share
+        torque_free = wheel_torque <= cfg.free_wheel_drive_slip * self.v.wheel_radius \
+            * self.v.longitudinal_stiffness
         free = (s.brake_pressure < cfg.free_wheel_pressure) & torque_free \
             & (np.abs(slip) < cfg.free_wheel_slip) & believed
         if np.any(free):

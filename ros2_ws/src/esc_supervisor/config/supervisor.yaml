@@ -22,6 +22,7 @@ supervisor:
     beta_error_on: 0.05
     beta_error_off: 0.03
     hold_time: 0.3
+    linearisation: axle           # one lumped axle curve; per_tire (the paper's) costs +9 % integral |M_z| on high mu (README)
     gate: output                  # act on the controller's own |u_0| (errors: the former
                                   # hysteresis on the thresholds above; none: the paper)
     gate_on: 0.2                  # rad/s^2 of |u_0| / I_z: 463 N m on the sedan, 704 N m on
@@ -30,7 +31,6 @@ supervisor:
     gate_off: 0.1
     rate_limited: true            # one-step Delta M_z within the calibration's hydraulics
     min_speed: 5.0
-    max_moment: 8000.0
     rule_yaw_gain: 15000.0
     rule_beta_gain: 60000.0
     rule_beta_threshold: 0.06

@@ -77,6 +77,10 @@ class SupervisorConfig:
     beta_error_off: float = spec('|beta - beta_d| below which it may deactivate, rad', 0.0, 1.0,
                                  below='beta_error_on')
     hold_time: float = spec('time below all off thresholds before deactivating, s', 0.0, 10.0)
+    linearisation: str = spec("eq. 18-19 'per_tire' (each tire's combined-slip curve at its own "
+                              "kappa, alpha and F_z, summed per axle; the paper) or 'axle' (one "
+                              "pure-lateral axle curve at the axle load, mu lowered by the "
+                              "friction ellipse)", choices=('per_tire', 'axle'))
     gate: str = spec("activation: 'output' (the controller's |u_0| / I_z against gate_on / gate_off), "
                      "'errors' (hysteresis on errors and utilisation) or 'none' (the paper: "
                      "the MPC's moment as computed)", choices=('output', 'errors', 'none'))
@@ -87,7 +91,6 @@ class SupervisorConfig:
     rate_limited: bool = spec('one-step |Delta M_z| limited to what the hydraulics build or '
                               'release in a period (the calibration\'s build / release rates)')
     min_speed: float = spec('no intervention below this v_x, m/s', 0.0, 50.0)
-    max_moment: float = spec('output saturation |M_z|, N m', 0.0, 1e5)
     rule_yaw_gain: float = spec('rule_based: M_z per yaw-rate error, N m s/rad', 0.0, 1e6)
     rule_beta_gain: float = spec('rule_based: M_z per side slip beyond threshold, N m/rad',
                                  0.0, 1e7)
@@ -148,6 +151,7 @@ class Supervisor:
         per_pa = vehicle.brake_gain_front * vehicle.half_track_front / vehicle.wheel_radius
         self.build_step = vehicle.brake_build_rate * config.period * per_pa
         self.release_step = vehicle.brake_release_rate * config.period * per_pa
+        self.max_moment = moment_capacity(vehicle)
 
     def reconfigure(self, **changes) -> None:
         """Change parameters at run time (e.g. the ESC-off switch: variant='off')."""
@@ -172,8 +176,15 @@ class Supervisor:
         mu_r = cap_r / fzr if fzr > 0.0 else mu
         alpha_f = 0.5 * (s.slip_angle[0] + s.slip_angle[1])
         alpha_r = 0.5 * (s.slip_angle[2] + s.slip_angle[3])
-        lin_f = brush_tire.linearize(alpha_f, t.c_front, mu_f, fzf)
-        lin_r = brush_tire.linearize(alpha_r, t.c_rear, mu_r, fzr)
+        if self.cfg.linearisation == 'per_tire':
+            c_x = self.v.longitudinal_stiffness
+            lin_f = brush_tire.linearize_axle(alpha_f, s.slip_angle[:2], s.slip_ratio[:2],
+                                              s.fz[:2], c_x, 0.5 * t.c_front, mu)
+            lin_r = brush_tire.linearize_axle(alpha_r, s.slip_angle[2:], s.slip_ratio[2:],
+                                              s.fz[2:], c_x, 0.5 * t.c_rear, mu)
+        else:
+            lin_f = brush_tire.linearize(alpha_f, t.c_front, mu_f, fzf)
+            lin_r = brush_tire.linearize(alpha_r, t.c_rear, mu_r, fzr)
         front = ds.AxleState(abs(s.fy_front), cap_f, t.c_front, mu_f, fzf)
         rear = ds.AxleState(abs(s.fy_rear), cap_r, t.c_rear, mu_r, fzr)
         return front, rear, lin_f, lin_r
@@ -255,17 +266,17 @@ class Supervisor:
     def _intervention(self, s: StateEstimate, r_now: float, case: ds.Case, clamped: bool,
                       mz: float) -> tuple[float, Mode, Saturation, str]:
         """(M_z, mode, saturation, reason) of an active ESC asking for ``mz``, limited to
-        max_moment."""
-        cfg = self.cfg
+        what the brakes of one side can make (``moment_capacity``)."""
         if case is ds.Case.NEITHER:
             mode = Mode.UNDERSTEER if s.yaw_rate * (r_now - s.yaw_rate) > 0.0 else Mode.OVERSTEER
         else:
             mode = Mode.UNDERSTEER if case is ds.Case.UNDERSTEER else Mode.OVERSTEER
         saturation, reason = (Saturation.FORCE_LIMIT, 'wanted axle force clamped') if clamped \
             else (Saturation.NONE, '')
-        if abs(mz) > cfg.max_moment:
-            mz = math.copysign(cfg.max_moment, mz)
-            saturation, reason = Saturation.MOMENT_LIMIT, f'|M_z| limited to {cfg.max_moment:.0f} N m'
+        if abs(mz) > self.max_moment:
+            mz = math.copysign(self.max_moment, mz)
+            saturation, reason = Saturation.MOMENT_LIMIT, \
+                f'|M_z| limited to {self.max_moment:.0f} N m (brake capacity)'
         return float(mz), mode, saturation, reason
 
     def _gate(self, asked: float) -> None:
@@ -338,6 +349,14 @@ class Supervisor:
         return YawMoment(step=step, mz=0.0, mz_desired=0.0, yaw_rate_desired=0.0,
                          beta_desired=0.0, mode=Mode.INACTIVE, saturation=saturation,
                          reason=reason)
+
+
+def moment_capacity(v: VehicleParams) -> float:
+    """Largest |M_z| the brakes can make: both wheels of one side at the calibration's
+    maximum pressure, t_f K_B,f p_max / R + t_r K_B,r p_max / R (N m; the road's friction
+    limits it further, the coordinator's slip limiter sees to that)."""
+    return v.brake_max_pressure * (v.half_track_front * v.brake_gain_front
+                                   + v.half_track_rear * v.brake_gain_rear) / v.wheel_radius
 
 
 def moment_step(previous: float, target: float, build: float, release: float) -> float:

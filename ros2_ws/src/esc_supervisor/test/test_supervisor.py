@@ -12,7 +12,7 @@ from esc_common.config import load_config
 from esc_common.signals import Mode, Saturation, StateEstimate, StateStatus, TireEstimate
 from esc_common.vehicle import load_vehicle
 from esc_supervisor import desired_states as ds
-from esc_supervisor.supervisor import Supervisor, SupervisorConfig, moment_step
+from esc_supervisor.supervisor import Supervisor, SupervisorConfig, moment_capacity, moment_step
 
 VEHICLE = load_vehicle('d_class_sedan')
 
@@ -190,10 +190,16 @@ def test_one_step_change_of_mz_is_what_the_hydraulics_realise():
     assert np.sign(out[-1]) == -np.sign(out[0])            # it did reverse
 
 
-def test_moment_is_saturated_with_reason():
-    sup = Supervisor(VEHICLE, config(max_moment=100.0))
+def test_moment_is_saturated_at_the_brake_capacity_with_reason():
+    """Both wheels of one side at the maximum pressure: 19.3 kN m on the sedan; a car with
+    a tenth of the pressure saturates at a tenth of it."""
+    assert moment_capacity(VEHICLE) == pytest.approx(
+        VEHICLE.brake_max_pressure * 0.775 * (3e-4 + 1.5e-4) / 0.325)
+    weak = replace(VEHICLE, brake_max_pressure=VEHICLE.brake_max_pressure / 100.0)
+    sup = Supervisor(weak, config())
     out = sup.step(state(yaw_rate=0.8, beta=-0.2), TIRES)
-    assert abs(out.mz) == 100.0 and out.saturation == Saturation.MOMENT_LIMIT
+    assert abs(out.mz) == pytest.approx(moment_capacity(weak))
+    assert out.saturation == Saturation.MOMENT_LIMIT
 
 
 def test_off_variant_never_intervenes():
