@@ -22,7 +22,7 @@ supervisor:
     beta_error_on: 0.05
     beta_error_off: 0.03
     hold_time: 0.3
-    linearisation: axle           # one lumped axle curve; per_tire (the paper's) costs +9 % integral |M_z| on high mu (README)
+    linearisation: axle           # one lumped axle curve; per_tire (the paper's) costs +10 % integral |M_z| on high mu (README)
     gate: output                  # act on the controller's own |u_0| (errors: the former
                                   # hysteresis on the thresholds above; none: the paper)
     gate_on: 0.2                  # rad/s^2 of |u_0| / I_z: 463 N m on the sedan, 704 N m on
