@@ -131,6 +131,12 @@ class MonitorResult:
     reasons: dict[str, str] = field(default_factory=dict)
     passive: str = ''                 # non-empty: no usable substitute (state INVALID)
 
+    @property
+    def cross_checked(self) -> int:
+        """Bit mask of the faulty signals a model cross-check flagged (qualified over time,
+        so the fault may predate the flag)."""
+        return sum(BIT[n] for n, why in self.reasons.items() if why.startswith('cross_check'))
+
 
 class SensorMonitor:
     def __init__(self, vehicle: VehicleParams, config: MonitorConfig) -> None:

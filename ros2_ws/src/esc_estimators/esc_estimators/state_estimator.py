@@ -249,8 +249,7 @@ class VehicleStateEstimator:
             steer_angle=delta, fx=fx, fy_front=fy_front, fy_rear=fy_rear, fz=fz,
             slip_ratio=slip_ratio, slip_angle=slip_angle, sensor_faults=checked.faulty,
             sensor_faults_latched=checked.latched, degraded_causes=causes,
-            sensor_faults_cross_check=sum(BIT[n] for n, why in checked.reasons.items()
-                                          if why.startswith('cross_check')),
+            sensor_faults_cross_check=checked.cross_checked,
             master_cylinder_pressure=s.master_cylinder_pressure,
             brake_pressure=np.array(s.brake_pressure, dtype=float))
 
@@ -334,5 +333,7 @@ class VehicleStateEstimator:
             vy=0.0, beta=0.0, beta_dot=0.0, yaw_rate=0.0, yaw_acceleration=0.0, ax=0.0, ay=0.0,
             steer_angle=0.0, fx=zeros, fy_front=0.0, fy_rear=0.0, fz=zeros.copy(),
             slip_ratio=zeros.copy(), slip_angle=zeros.copy(), sensor_faults=checked.faulty,
-            sensor_faults_latched=checked.latched, master_cylinder_pressure=0.0,
+            sensor_faults_latched=checked.latched,
+            sensor_faults_cross_check=checked.cross_checked,
+            master_cylinder_pressure=0.0,
             brake_pressure=zeros.copy())

@@ -51,7 +51,8 @@ errors, and a floor taken as a maximum over noisy samples would creep up) of the
 axle utilisation sqrt(F_x^2 + F_y^2) / F_z of the last ``floor_steps`` states (their mean,
 remembered for ``floor_memory_s``), whatever a bent sample suggests; the forces need no
 v_y, so the floor holds while the v_y observer converges after a restart too.
-``confidence`` = 1 - sqrt(variance of mu / initial variance).
+``confidence`` = 1 - sqrt(variance of the fused mu / its initial variance, which is half
+an axle's): 0 before any data.
 
 Faults: nothing is learnt from a state whose lateral channels are flagged. A channel that
 a model cross-check newly flags (VehicleState ``sensor_faults_cross_check``) was already
@@ -81,6 +82,9 @@ from esc_estimators.filters import FilteredDerivative
 
 #: excitation gain below which a parameter counts as held in a step (fraction of its variance)
 TAUGHT_FRACTION = 1e-3
+#: samples after the matched filters (re)start before C is taught (r' needs two samples and
+#: its low-pass a few more; the slips' lags start from zero)
+WARM_UP_STEPS = 5
 
 
 @dataclass(frozen=True)
@@ -104,10 +108,11 @@ class IdentifierConfig:
     initial_covariance: float = spec('initial variance of mu / mu_prior', 1e-6, 1e3)
     process_noise: float = spec('random-walk variance of mu / mu_prior per update', 0.0, 1.0)
     measurement_noise: float = spec('variance of F_y / F_z residuals', 1e-9, 1.0)
-    min_slip_angle: float = spec('|alpha| below which a sample does not teach mu, rad', 0.0, 0.2)
+    min_slip_angle: float = spec('|alpha| below which a sample does not teach mu, nor vetoes C as '
+                                 'bent, rad', 0.0, 0.2)
     bent_ratio: float = spec('|F_y| / (C |tan alpha|) below which a sample is on the bent or '
                              'sliding part and teaches mu', 0.0, 1.0, below='linear_ratio')
-    floor_steps: int = spec('states over which the axle utilisation is averaged (3-step mean)', 1, 50)
+    floor_steps: int = spec('states over which the axle utilisation is averaged', 1, 50)
     floor_fraction: float = spec('share of the proven utilisation mu may not go below (the '
                                  'rest: errors of the estimated forces and loads)', 0.0, 1.0)
     floor_memory_s: float = spec('mu stays above the largest averaged utilisation of this past '
@@ -280,11 +285,15 @@ class TireIdentifier:
     def __init__(self, vehicle: VehicleParams, config: IdentifierConfig) -> None:
         if len(config.stiffness_bounds) != 2 or len(config.mu_bounds) != 2:
             raise ValueError('identifier config: stiffness_bounds and mu_bounds need 2 values')
+        if config.snapshot_period < config.period:
+            raise ValueError(f'identifier config: snapshot_period {config.snapshot_period} s is '
+                             f'shorter than the update period {config.period} s')
         self.v = vehicle
         self.cfg = config
         self.x, self.y = positions(vehicle)
         self.matched = MatchedSignals(config.period, config.filter_cutoff_hz, 11)
         self.lagged_slip = np.zeros(2)       # front, rear slip angle of the state, lagged
+        self.warm = 0                        # samples since the matched filters (re)started
         self.lagged_z = 0.0                  # lag(delta - L r / v_x), (I2)
         self.stiffness = StiffnessIdentifier(
             (vehicle.cornering_stiffness_front, vehicle.cornering_stiffness_rear), config)
@@ -294,15 +303,16 @@ class TireIdentifier:
         self.proven: deque[float] = deque(maxlen=max(1, round(config.floor_memory_s / config.period)))
         self.faults = 0                      # lateral cross-check faults of the last state
         # (step, learnt) every snapshot_period over the last rollback_s
+        self.snapshot_every = max(1, round(config.snapshot_period / config.period))
         self.snapshots: deque[tuple[int, tuple]] = deque(
-            [(-1, self._learnt())], maxlen=max(1, round(config.rollback_s / config.snapshot_period)) + 1)
+            [(-1, self._learnt())],
+            maxlen=math.ceil(config.rollback_s / (self.snapshot_every * config.period) - 1e-9) + 1)
         self.last = self._estimate(-1, False, False, False)
 
     def _learnt(self) -> tuple:
         """What the data taught (restored by a rollback)."""
         st = self.stiffness
-        return (st.theta.copy(), st.p.copy(), self.front.theta, self.front.var,
-                self.rear.theta, self.rear.var)
+        return st.theta.copy(), st.p.copy(), self.front.theta, self.rear.theta
 
     def _roll_back(self) -> None:
         """A lateral channel was just flagged: the samples since the oldest snapshot may
@@ -310,18 +320,16 @@ class TireIdentifier:
         except a lower mu (a rollback never gives back grip: overestimated friction is
         the dangerous side)."""
         st = self.stiffness
-        theta, p, front, front_var, rear, rear_var = self.snapshots[0][1]
+        theta, p, front, rear = self.snapshots[0][1]
         st.theta, st.p = theta.copy(), p.copy()
-        for axle, old, old_var in ((self.front, front, front_var), (self.rear, rear, rear_var)):
-            if old < axle.theta:
-                axle.theta, axle.var = old, old_var
+        for axle, old in ((self.front, front), (self.rear, rear)):
+            axle.theta = min(axle.theta, old)     # the weights of the fusion stay: mu cannot rise
         self.snapshots = deque([self.snapshots[0]], maxlen=self.snapshots.maxlen)
         self.utilisation.clear()
         self.proven.clear()
 
     def _snapshot(self, step: int) -> None:
-        every = max(1, round(self.cfg.snapshot_period / self.cfg.period))
-        if step % every == 0:
+        if step % self.snapshot_every == 0:
             self.snapshots.append((step, self._learnt()))
 
     def update(self, state: StateEstimate) -> TireEstimate:
@@ -342,17 +350,21 @@ class TireIdentifier:
         c_taught = mu_taught = False
         self.stiffness.taught[:] = False
         if forces:
+            if self.matched.previous is None:        # (re)start: no lag history to keep
+                self.lagged_z, self.lagged_slip[:] = 0.0, 0.0
+            self.warm = min(self.warm + 1, WARM_UP_STEPS)
             tau = self.v.relaxation_length / max(state.vx, 0.5)
             lag = 1.0 - math.exp(-cfg.period / tau)
             self.lagged_slip += lag * (np.array([
                 0.5 * (state.slip_angle[0] + state.slip_angle[1]),
                 0.5 * (state.slip_angle[2] + state.slip_angle[3])]) - self.lagged_slip)
             z, matched = self._matched(state, lag)
-            if trusted and state.vx >= cfg.min_speed:
+            if trusted and state.vx >= cfg.min_speed and self.warm >= WARM_UP_STEPS:
                 c_taught = self._teach_stiffness(state, z, *matched)
                 mu_taught = self._teach_friction(state, fzf, fzr, fxf, fxr)
         else:
             self.matched.reset()
+            self.warm = 0
         floored = False
         if forces:
             self.utilisation.append(axle_utilisation(state))
@@ -431,7 +443,7 @@ class TireIdentifier:
         taught = self.stiffness.taught
         return TireEstimate(
             step=step, c_front=c_f, c_rear=c_r, mu=fused,
-            confidence=max(0.0, 1.0 - math.sqrt(mu_var / cfg.initial_covariance)),
+            confidence=max(0.0, 1.0 - math.sqrt(2.0 * mu_var / cfg.initial_covariance)),
             excited=excited, c_front_variance=var_f, c_rear_variance=var_r,
             mu_variance=mu_var * self.v.mu_prior ** 2, excitation_front=exc_f,
             excitation_rear=exc_r, c_front_held=not taught[0], c_rear_held=not taught[1],

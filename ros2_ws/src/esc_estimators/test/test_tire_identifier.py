@@ -62,8 +62,8 @@ def sine_slips(steps=400, amplitude=0.1, ratio=0.8, hz=0.4):
 @pytest.mark.parametrize('mu', [0.3, 0.6, 0.85, 1.0])
 def test_converges_on_brush_data(mu):
     """A lagged brush tire (the identifier's own model), C_f = 125, C_r = 95 kN/rad, the
-    force ratio varying (front and rear slip angles out of phase by the yaw dynamics is
-    not needed: the rear slip angle leads on half the cycles)."""
+    force ratio varying (the rear slip angle is 0.8 of the front's on half of every 2 s
+    and 0.5 on the other half), which separates C_f from C_r."""
     slips = [(a, 0.8 * a if k % 100 < 50 else 0.5 * a) for k, (a, _) in enumerate(sine_slips())]
     est = drive(TireIdentifier(VEHICLE, CFG), slips, 125000.0, 95000.0, mu)
     assert est.mu == pytest.approx(mu, abs=0.03)
@@ -105,8 +105,9 @@ def test_learns_a_steering_offset_in_straight_driving():
 
 
 def test_mu_never_below_what_the_forces_prove():
-    """A bent sample whose slip angle is far too large (a wrong v_y) would pull mu down
-    to 0.1; the axle forces of the last states prove mu >= 0.9 x their utilisation."""
+    """A bent sample whose slip angle is far too large (a wrong v_y) would pull mu well
+    below what the forces show; the axle forces of the last states prove mu >= 0.9 x
+    their utilisation."""
     ident = TireIdentifier(VEHICLE, CFG)
     for k in range(20):           # a hard corner: front axle at 0.8 of its load
         est = ident.update(sample(k, 20.0, 0.06, 0.03, 0.8 * 8800.0, 0.6 * 6000.0))
@@ -159,13 +160,18 @@ def test_converges_on_magic_formula_plant_data():
 def test_holds_when_not_excited():
     ident = TireIdentifier(VEHICLE, CFG)
     prior = ident.last
-    for k in range(200):                                 # straight driving
-        est = ident.update(sample(k, 25.0, 0.0, 0.0, 0.0, 0.0))
-    assert (est.c_front, est.c_rear, est.mu) == (prior.c_front, prior.c_rear, prior.mu)
-    assert not est.excited
+    # nearly straight: slips of 1e-5 rad carry no information on C (h' P h / R far below
+    # min_information), only on the offset
+    est = drive(ident, [(1e-5 * math.sin(0.1 * k), 0.8e-5 * math.sin(0.1 * k)) for k in range(200)],
+                110000.0, 100000.0, 1.0, vx=25.0)
+    assert est.c_front == pytest.approx(prior.c_front, rel=1e-4)
+    assert est.c_rear == pytest.approx(prior.c_rear, rel=1e-4)
+    assert est.mu == prior.mu
+    assert est.c_front_held and est.c_rear_held and not est.excited
+    held = est
     for k in range(50):                                  # excited but too slow
         est = ident.update(sample(k, 5.0, 0.08, 0.06, 6000.0, 4000.0))
-    assert (est.c_front, est.mu) == (prior.c_front, prior.mu)
+    assert (est.c_front, est.c_rear, est.mu) == (held.c_front, held.c_rear, held.mu)
     bad = replace(sample(0, 25.0, 0.08, 0.06, 6000.0, 4000.0), status=StateStatus.INVALID)
     assert ident.update(bad).mu == prior.mu
 

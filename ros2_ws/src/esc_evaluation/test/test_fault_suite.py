@@ -25,6 +25,7 @@ KNOWN_BETA_MISSES = {'yaw_rate_stuck_before': 7.5}
 
 
 def test_representative_faults(tmp_path):
+    assert set(KNOWN_BETA_MISSES) <= {c.name for c in CI}
     rows = run_suite(CI, tmp_path, keep_bags=False)
     assert [r['case'] for r in rows] == [c.name for c in CI]
     check_invariants(rows)

@@ -186,6 +186,11 @@ def _build_driver(fields: Fields, vehicle: CarData | None, initial_speed: float)
             start=steer.number('start_s', 0.0, 3600.0),
             duration=steer.number('duration_s', 0.0, 3600.0, strict_low=True),
             direction=_direction(steer))
+        cycles = 0.5 * (steering.f_start + steering.f_end) * steering.duration
+        if abs(cycles - round(cycles)) > 1e-6:
+            raise ConfigError(f'driver.steering: the sweep ends after {cycles:.3f} cycles, so the '
+                              'steering would jump to 0; choose duration_s for a whole number '
+                              '(cycles = (frequency_start_hz + frequency_end_hz) / 2 x duration_s)')
     else:
         steering = _build_path_follower(steer, vehicle)
     steer.finish()

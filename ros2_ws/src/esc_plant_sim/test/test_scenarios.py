@@ -142,3 +142,21 @@ def test_moderate_lane_change_is_followed_closely():
     assert np.all(np.abs(t['y'][done] - 3.5) < 0.2)
     assert np.max(t["y"]) < 3.5 + 0.4             # driver overshoot, measured 0.32 m
     assert np.max(np.abs(t['ay'])) < 0.3 * 9.80665     # normal driving
+
+
+def test_the_sweep_rises_in_frequency_and_must_end_on_a_whole_cycle():
+    """The identification drive's steering: the half-cycles shrink steadily to about
+    1 / (2 x 0.8 Hz) at the end; a duration ending mid-cycle is refused."""
+    plant = make_plant('identification_sweep')
+    steer = plant.driver.steering
+    t = np.arange(1.0, 13.0, 0.001)
+    angle = np.array([steer(x, None) for x in t])
+    crossings = t[1:][np.diff(np.sign(angle)) != 0]
+    gaps = np.diff(crossings)
+    assert np.all(np.diff(gaps) < 0.0)
+    assert gaps[0] > 1.5 and gaps[-1] == pytest.approx(1 / (2 * 0.8), rel=0.1)
+    assert abs(steer(12.999, None)) < 0.01 * steer.amplitude      # ends near zero
+    data = copy.deepcopy(_raw('identification_sweep'))
+    data['driver']['steering']['duration_s'] = 11.5
+    with pytest.raises(ConfigError, match='sweep ends after 5.750 cycles'):
+        parse_scenario(data)

@@ -192,7 +192,7 @@ def test_one_step_change_of_mz_is_what_the_hydraulics_realise():
 
 def test_moment_is_saturated_at_the_brake_capacity_with_reason():
     """Both wheels of one side at the maximum pressure: 19.3 kN m on the sedan; a car with
-    a tenth of the pressure saturates at a tenth of it."""
+    a hundredth of the pressure saturates at a hundredth of it."""
     assert moment_capacity(VEHICLE) == pytest.approx(
         VEHICLE.brake_max_pressure * 0.775 * (3e-4 + 1.5e-4) / 0.325)
     weak = replace(VEHICLE, brake_max_pressure=VEHICLE.brake_max_pressure / 100.0)
@@ -219,3 +219,19 @@ def test_bad_config_is_refused():
     from esc_common.validation import ConfigError
     with pytest.raises(ConfigError, match="variant: 'fancy' is not one of"):
         config(variant='fancy')
+
+
+def test_per_tire_linearisation_is_the_axle_curve_when_the_tires_are_alike():
+    """Equal loads, no slip ratio: the per-tire eq. 18-19 sum is the axle curve's, so both
+    variants ask the same moment; with load transfer and braking they differ."""
+    alike = state(yaw_rate=0.5, beta=-0.08, slip_angle=np.array([0.05, 0.05, 0.06, 0.06]),
+                  fy_front=6000.0, fy_rear=4500.0, fz=np.array([4500.0, 4500.0, 3000.0, 3000.0]))
+    axle = Supervisor(VEHICLE, config(linearisation='axle')).step(alike, TIRES)
+    tires = Supervisor(VEHICLE, config(linearisation='per_tire')).step(alike, TIRES)
+    assert tires.mz == pytest.approx(axle.mz, rel=1e-3)
+    braked = replace(alike, fz=np.array([2500.0, 6500.0, 1800.0, 4200.0]),
+                     slip_ratio=np.array([0.0, -0.08, 0.0, 0.0]),
+                     fx=np.array([0.0, -4000.0, 0.0, 0.0]))
+    axle = Supervisor(VEHICLE, config(linearisation='axle')).step(braked, TIRES)
+    tires = Supervisor(VEHICLE, config(linearisation='per_tire')).step(braked, TIRES)
+    assert tires.mz != pytest.approx(axle.mz, rel=1e-3)
