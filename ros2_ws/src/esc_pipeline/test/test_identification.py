@@ -68,3 +68,22 @@ def test_mu_is_never_below_what_the_forces_prove(scenario):
     assert np.all(used[1:] >= 0.9 * mean3[:-1])
     road = run.recording.truth['mu'][len(used) - 1].mean()
     assert used[-1] == pytest.approx(road, abs=0.1)
+
+
+@pytest.mark.parametrize('scenario', ['paper_high_mu_turn_brake', 'paper_low_mu_slalom_brake'])
+def test_wrong_priors_cost_no_side_slip(scenario):
+    """C priors x0.6 / x1.5 and mu priors 0.5 / 1.2: peak |beta| within 0.5 deg of the
+    nominal-prior run (the moment is not yet within 15 % on high mu: README)."""
+    prior = load_vehicle('d_class_sedan')
+
+    def peak(**changes):
+        run = run_closed_loop(scenario, 'proposed', 'd_class_sedan',
+                              esc_vehicle=replace(prior, **changes))
+        return np.degrees(np.abs(run.recording.truth['beta']).max())
+    nominal = peak()
+    for changes in ({'cornering_stiffness_front': 0.6 * prior.cornering_stiffness_front,
+                     'cornering_stiffness_rear': 0.6 * prior.cornering_stiffness_rear},
+                    {'cornering_stiffness_front': 1.5 * prior.cornering_stiffness_front,
+                     'cornering_stiffness_rear': 1.5 * prior.cornering_stiffness_rear},
+                    {'mu_prior': 0.5}, {'mu_prior': 1.2}):
+        assert abs(peak(**changes) - nominal) <= 0.5, changes
