@@ -27,6 +27,16 @@ def force_magnitude(f: float, mu_fz: float) -> float:
     return mu_fz * (1.0 - (1.0 - u) ** 3)
 
 
+def weighted_slip(force: float, mu_fz: float) -> float:
+    """Inverse of eq. 15: the stiffness-weighted slip f that gives ``force`` (signed like
+    it), f = 3 mu F_z (1 - (1 - |F| / (mu F_z))^(1/3)), the force capped at the plateau;
+    in pure lateral slip f = C tan(alpha)."""
+    if mu_fz <= 0.0:
+        return 0.0
+    ratio = min(abs(force) / mu_fz, 1.0)
+    return math.copysign(3.0 * mu_fz * (1.0 - (1.0 - ratio) ** (1.0 / 3.0)), force)
+
+
 def forces(kappa: float, tan_alpha: float, c_x: float, c_alpha: float, mu: float,
            fz: float) -> tuple[float, float]:
     """Eq. 14-17: (F_x, F_y) of one tire at slip ratio ``kappa`` and tan(slip angle)."""
@@ -109,9 +119,8 @@ def slip_angle_for_force(force: float, c_alpha: float, mu: float, fz: float,
     if cap <= 0.0:
         return 0.0, True
     clamped = abs(force) >= cap
-    ratio = min(abs(force), cap) / mu_fz
-    u = 1.0 - (1.0 - ratio) ** (1.0 / 3.0)
-    return math.copysign(math.atan(3.0 * mu_fz * u / c_alpha), force), clamped
+    return math.copysign(math.atan(weighted_slip(min(abs(force), cap), mu_fz) / c_alpha),
+                         force), clamped
 
 
 def forces_array(kappa, tan_alpha, c_x, c_alpha, mu, fz):

@@ -12,8 +12,8 @@ from the brush inverse with the identified C: fitting C to them would return the
 The difference of the axle slip angles needs no v_y (eq. 5-6, small angles):
     alpha_f - alpha_r = delta - L r / v_x.                                        (I1)
 The brush inverse writes each slip angle as the axle force times 1/C:
-    tan alpha = s(F_y) / C,   s(F) = 3 mu_y F_z (1 - (1 - |F| / (mu_y F_z))^(1/3)) sign F,
-(s = F in the linear range), so with theta_i = C_prior,i / C_i, regressors
+    tan alpha = s(F_y) / C,   s(F) = 3 mu_y F_z (1 - (1 - |F| / (mu_y F_z))^(1/3)) sign F
+(``brush_tire.weighted_slip``; s = F in the linear range), so with theta_i = C_prior,i / C_i, regressors
 h = (s_f / C_prior,f, -s_r / C_prior,r, 1) and a slip-angle offset b (a steering-angle or
 yaw-rate sensor offset; straight driving teaches it, as production ESCs learn offsets)
     lag(delta - L r / v_x) = h . (theta_f, theta_r, b)                            (I2)
@@ -68,6 +68,7 @@ import math
 
 import numpy as np
 
+from esc_common import brush_tire
 from esc_common.config import spec
 from esc_common.signals import (
     LATERAL_SIGNALS,
@@ -125,15 +126,6 @@ class IdentifierConfig:
     stiffness_bounds: tuple[float, ...] = spec('C bounds as multiples of the prior [low, high]',
                                                0.05, 20.0, ordered=True)
     mu_bounds: tuple[float, ...] = spec('mu bounds [low, high]', 0.05, 2.0, ordered=True)
-
-
-def effective_force(fy: float, mu_y_fz: float) -> float:
-    """s(F) of the brush inverse: C tan(alpha) for the force ``fy`` (N), capped at the
-    curve's top ``mu_y_fz``."""
-    if mu_y_fz <= 0.0:
-        return 0.0
-    ratio = min(abs(fy) / mu_y_fz, 1.0)
-    return math.copysign(3.0 * mu_y_fz * (1.0 - (1.0 - ratio) ** (1.0 / 3.0)), fy)
 
 
 class StiffnessIdentifier:
@@ -259,15 +251,15 @@ class MatchedSignals:
     """r' as a filtered difference and the other signals of (I2) delayed by half a period
     and low-passed alike, so that forces and slips stay in time with each other."""
 
-    def __init__(self, period: float, cutoff_hz: float, size: int) -> None:
+    def __init__(self, period: float, cutoff_hz: float) -> None:
         self.rdot = FilteredDerivative(period, cutoff_hz)
         self.alpha = self.rdot.alpha
         self.previous: np.ndarray | None = None
-        self.value = np.zeros(size)
+        self.value: np.ndarray | None = None
 
     def update(self, yaw_rate: float, signals: np.ndarray) -> tuple[float, np.ndarray]:
         rdot = self.rdot.update(yaw_rate)
-        if self.previous is None:
+        if self.previous is None or self.value is None:
             self.value = signals.copy()
         else:
             self.value += self.alpha * (0.5 * (signals + self.previous) - self.value)
@@ -291,7 +283,7 @@ class TireIdentifier:
         self.v = vehicle
         self.cfg = config
         self.x, self.y = positions(vehicle)
-        self.matched = MatchedSignals(config.period, config.filter_cutoff_hz, 11)
+        self.matched = MatchedSignals(config.period, config.filter_cutoff_hz)
         self.lagged_slip = np.zeros(2)       # front, rear slip angle of the state, lagged
         self.warm = 0                        # samples since the matched filters (re)started
         self.lagged_z = 0.0                  # lag(delta - L r / v_x), (I2)
@@ -398,12 +390,12 @@ class TireIdentifier:
         mu = self._fused_mu()[0]
         tops = []
         for fy, fz, fx in ((fy_f, fzf, fxf), (fy_r, fzr, fxr)):
-            top = math.sqrt(max(mu * mu * fz * fz - fx * fx, 0.0))
+            top = brush_tire.available_lateral(mu, fz, fx)
             if abs(fy) > self.cfg.linear_utilisation * top:
                 return False
             tops.append(top)
-        return self.stiffness.update(z, effective_force(fy_f, tops[0]),
-                                     effective_force(fy_r, tops[1]))
+        return self.stiffness.update(z, brush_tire.weighted_slip(fy_f, tops[0]),
+                                     brush_tire.weighted_slip(fy_r, tops[1]))
 
     def _on_linear_part(self, state: StateEstimate) -> bool:
         """No axle's state looks bent: |F_y| / (C |tan alpha|) >= linear_ratio wherever

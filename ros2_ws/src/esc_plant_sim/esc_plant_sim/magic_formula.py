@@ -46,11 +46,17 @@ def peak_slip(b: float, c: float, e: float) -> float:
 
 
 @njit
+def slope_per_degree(fz_kn: float, a) -> float:
+    """The lateral curve's zero-slip slope BCD = a3 sin(a4 atan(a5 F_z)), N/deg (F_z in kN)."""
+    return a[3] * math.sin(a[4] * math.atan(a[5] * fz_kn))
+
+
+@njit
 def lateral_coefficients(fz_kn: float, a, mu_scale: float):
     """(B [1/deg], C, D [N], E) of the pure lateral curve at load ``fz_kn``."""
     c = a[0]
     d = (a[1] * fz_kn + a[2]) * fz_kn * mu_scale
-    bcd = a[3] * math.sin(a[4] * math.atan(a[5] * fz_kn))
+    bcd = slope_per_degree(fz_kn, a)
     e = min((a[6] * fz_kn + a[7]) * fz_kn + a[8], 0.99)
     return bcd / (c * d), c, d, e
 
@@ -121,9 +127,9 @@ def pure_longitudinal(kappa: float, fz: float, mu: float, b, mu_nominal_x: float
 
 
 def cornering_stiffness(fz: float, a) -> float:
-    """dF_y / dalpha at zero slip, N/rad: the lateral curve's BCD = a3 sin(a4 atan(a5 F_z))
-    (N/deg, F_z in kN). Road friction does not change it (it scales D only)."""
-    return a[3] * math.sin(a[4] * math.atan(a[5] * max(fz, 0.0) * 1e-3)) / DEG
+    """dF_y / dalpha at zero slip, N/rad (``slope_per_degree``). Road friction does not
+    change it (it scales D only)."""
+    return slope_per_degree(max(fz, 0.0) * 1e-3, a) / DEG
 
 
 def nominal_friction(coefficients, nominal_load: float) -> float:
