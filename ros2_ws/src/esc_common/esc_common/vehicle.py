@@ -49,6 +49,32 @@ class SensorLimits:
     engine_torque_max: float           # N m
 
 
+@dataclass(frozen=True)
+class SensorNoiseSpec:
+    """The production sensors' noise and zero-point offsets (the calibration's
+    ``sensor_noise``): what the ESC's filters and thresholds are designed for, SI."""
+
+    yaw_rate_std: float              # rad/s, gyro noise, 1 sigma
+    yaw_rate_offset: float           # rad/s, largest gyro zero-point offset
+    acceleration_std: float          # m/s^2, accelerometer noise, 1 sigma
+    acceleration_offset: float       # m/s^2, largest accelerometer offset
+    steering_resolution: float       # rad of steering-wheel angle, quantisation step
+    steering_offset: float           # rad of steering-wheel angle, largest offset
+    wheel_teeth: int                 # teeth of a wheel-speed encoder ring
+
+
+def _sensor_noise(f: Fields) -> SensorNoiseSpec:
+    nonneg = {'low': 0.0}
+    return SensorNoiseSpec(
+        yaw_rate_std=f.number('yaw_rate_std', high=1.0, **nonneg),
+        yaw_rate_offset=f.number('yaw_rate_offset', high=1.0, **nonneg),
+        acceleration_std=f.number('acceleration_std', high=10.0, **nonneg),
+        acceleration_offset=f.number('acceleration_offset', high=10.0, **nonneg),
+        steering_resolution=f.number('steering_resolution', high=0.1, **nonneg),
+        steering_offset=f.number('steering_offset', high=1.0, **nonneg),
+        wheel_teeth=f.integer('wheel_teeth', 4, 1000))
+
+
 def _sensor_limits(f: Fields) -> SensorLimits:
     pos = POSITIVE
     return SensorLimits(
@@ -150,6 +176,7 @@ class VehicleParams(CarData):
     relaxation_length: float           # m
     mu_prior: float
     sensor_limits: SensorLimits
+    sensor_noise: SensorNoiseSpec
 
 
 def vehicle_dir() -> Path:
@@ -272,6 +299,7 @@ def load_vehicle(name_or_path: str | Path) -> VehicleParams:
         longitudinal_stiffness=priors.number('longitudinal_stiffness', high=1e7, **POSITIVE),
         relaxation_length=priors.number('relaxation_length', high=5.0, **POSITIVE),
         mu_prior=priors.number('mu_prior', 0.05, 1.5),
-        sensor_limits=_sensor_limits(file.section('sensors')))
+        sensor_limits=_sensor_limits(file.section('sensors')),
+        sensor_noise=_sensor_noise(file.section('sensor_noise')))
     file.finish()
     return params

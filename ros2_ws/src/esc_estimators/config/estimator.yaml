@@ -5,7 +5,7 @@ estimator:
     vehicle: d_class_sedan
     input_timeout_s: 0.1          # s wall; run_stack gives 0.5 in lockstep (reproducible runs)
     period: 0.02
-    derivative_cutoff_hz: 10.0
+    derivative_cutoff_hz: 3.0     # r' noise 0.09 rad/s^2 from the 0.3 deg/s gyro (0.23 at 10 Hz)
     speed_gain_free: 5.0
     speed_gain_braked: 2.0
     free_wheel_pressure: 200000.0
@@ -15,6 +15,9 @@ estimator:
     linear_utilisation: 0.5
     saturated_utilisation: 0.85
     min_speed: 2.0
+    offset_time_constant_s: 0.5   # gyro offset against the free axle's wheel yaw rate, a_y and
+                                  # steering offsets, in straight driving (sensor_offsets.py)
+    offset_settle_s: 0.2
     convergence_s: 0.5            # s of trusted observer before OK: lateral_gain x 0.5 s = 2.5 time
                                   # constants, a 10 deg start error decays below 1 deg
     # sensor monitor (esc_estimators/sensor_monitor.py, MonitorConfig)

@@ -5,7 +5,8 @@ tire_identifier:
     vehicle: d_class_sedan
     input_timeout_s: 0.1          # s wall; run_stack gives 0.5 in lockstep (reproducible runs)
     period: 0.02
-    filter_cutoff_hz: 10.0        # as the estimator's derivative_cutoff_hz
+    filter_cutoff_hz: 3.0         # as the estimator's derivative_cutoff_hz (sizes the state's force noise)
+    regression_cutoff_hz: 2.0     # r' of (I2): 0.06 rad/s^2 of gyro noise (0.23 at 10 Hz)
     # cornering stiffness from lag(delta - L r / v_x) (no v_y needed)
     stiffness_variance: 0.25      # C_prior / C known to +-0.5 (1 sigma) before any data
     offset_variance: 1.0e-5       # rad^2: +-0.003 rad of delta - L r / v_x offset (sensor offsets)
@@ -13,6 +14,8 @@ tire_identifier:
     offset_process_noise: 1.0e-9
     slip_noise: 1.0e-6            # rad^2: 0.001 rad 1 sigma (steering resolution, gyro noise at speed)
     min_information: 0.01         # a sample must explain 1 % of R to teach
+    noise_significance: 3.0       # a bent sample falls short of the linear tire by 3 sigma of force noise
+
     linear_utilisation: 0.5       # both axles below half their available force
     linear_ratio: 0.85            # and neither looking bent in the state's slip angles
     # friction from bent or sliding samples, floored by what the forces prove

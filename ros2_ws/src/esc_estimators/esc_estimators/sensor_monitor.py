@@ -169,6 +169,7 @@ class SensorMonitor:
         self._steady_since: float | None = None
         self._previous_steer: float | None = None
         self._static_fz = np.asarray(vehicle.static_loads(), dtype=float)
+        self.wheel_yaw_rate: float | None = None   # r from the wheels in the last check
         self._fz = self._static_fz
         self._mu = vehicle.mu_prior
         self._yaw_out: float | None = None      # the yaw rate handed on last step
@@ -195,6 +196,7 @@ class SensorMonitor:
         static); return the believed sample."""
         self._fz = self._static_fz if fz is None else np.asarray(fz, dtype=float)
         self._mu = mu
+        self.wheel_yaw_rate = None
         values = self._values(s)
         failures = {name: self._signal_check(name, x, s.time) for name, x in values.items()}
         confirmed: set[str] = set()
@@ -236,6 +238,7 @@ class SensorMonitor:
         r = values['yaw_rate']
         ay = values['ay']                    # (its roll term is small against the tolerance)
         r_wheel = self._wheel_yaw_rate(values, ref)
+        self.wheel_yaw_rate = r_wheel
         tol = cfg.yaw_rate_tolerance + cfg.yaw_rate_tolerance_rel * abs(r)
         steady = self._steady(s, values, rdot)
         suspects: dict[str, str] = {}

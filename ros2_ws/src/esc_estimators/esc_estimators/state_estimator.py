@@ -18,7 +18,8 @@ From the production sensors it estimates, every 20 ms:
 - F_z,i with longitudinal and lateral (roll-stiffness distribution) load transfer.
 - kappa_i, alpha_i from the wheel-centre velocities (eq. 17).
 
-Every sample first passes the sensor monitor (sensor_monitor.py): the estimator works on
+Sensor offsets (gyro, a_y, steering angle) are learnt while driving and subtracted
+(sensor_offsets.py). Every sample first passes the sensor monitor (sensor_monitor.py): the estimator works on
 the believed sample, in which faulty channels are substituted or held; with no usable
 substitute the state is INVALID (the ESC is passive) until the channel is plausible
 again (v_x follows the wheels meanwhile; v_y restarts). The states are bounded: a v_x
@@ -52,6 +53,7 @@ from esc_common.vehicle_geometry import (
 )
 from esc_estimators.filters import FilteredDerivative
 from esc_estimators.sensor_monitor import MonitorConfig, MonitorResult, SensorMonitor
+from esc_estimators.sensor_offsets import OffsetLearner
 
 V_MIN = 0.5   # m/s, smallest speed used as a slip denominator
 BETA_BOUND = math.radians(45.0)   # |beta| beyond this is not a state the estimator keeps
@@ -82,6 +84,9 @@ class EstimatorConfig(MonitorConfig):
                             0.0, 20.0)
     convergence_s: float = spec('trusted tire-model observer time after (re)initialisation '
                                 'before the state is OK, s', 0.0, 10.0)
+    offset_time_constant_s: float = spec('time constant of the gyro, a_y and steering offset '
+                                         'learning, s (0: not learnt)', 0.0, 1000.0)
+    offset_settle_s: float = spec('straight driving before offsets are learnt, s', 0.0, 10.0)
 
 
 class VehicleStateEstimator:
@@ -103,6 +108,8 @@ class VehicleStateEstimator:
                            for _ in range(4)]
         self._beta_rate = FilteredDerivative(config.period, config.derivative_cutoff_hz)
         self.monitor = SensorMonitor(vehicle, config)
+        self.offsets = OffsetLearner(vehicle, config.period, config.offset_time_constant_s,
+                                     config.min_speed, STRAIGHT_YAW_RATE, config.offset_settle_s)
         self._vx_max = vehicle.sensor_limits.wheel_speed_max * vehicle.wheel_radius
         self.vx: float | None = None
         self.vy = 0.0
@@ -132,7 +139,8 @@ class VehicleStateEstimator:
         return front, rear
 
     def reset(self) -> None:
-        """Forget the vehicle state (the sensor monitor's faults and memory persist)."""
+        """Forget the vehicle state (the sensor monitor's faults and memory, and the learnt
+        sensor offsets, persist)."""
         self.vx = None
         self.vy = 0.0
         self._trust = 0.0
@@ -166,11 +174,15 @@ class VehicleStateEstimator:
             self._restart_lateral()     # v_y integrated the bad value until the cross-check flagged it
         self._faulty = checked.faulty
 
-        delta = s.steering_wheel_angle / v.steering_ratio
-        r = s.yaw_rate
+        good = {n: not checked.faulty & BIT[n] for n in ('yaw_rate', 'ay', 'steering_wheel_angle')}
+        off = self.offsets.update(s.yaw_rate, self.monitor.wheel_yaw_rate, s.ay,
+                                  s.steering_wheel_angle / v.steering_ratio, self.vx, good)
+        delta = s.steering_wheel_angle / v.steering_ratio - off.steer_angle
+        r = s.yaw_rate - (off.yaw_rate if good['yaw_rate'] else 0.0)   # (a substitute has none)
         rdot = self._yaw_acc.update(r)
         wdot = np.array([f.update(w) for f, w in zip(self._wheel_acc, s.wheel_speed, strict=True)])
-        ay = s.ay / (1.0 + GRAVITY * self._roll_gain)        # accelerometer rolls with the body
+        ay = (s.ay - (off.ay if good['ay'] else 0.0)) \
+            / (1.0 + GRAVITY * self._roll_gain)             # accelerometer rolls with the body
         ax = s.ax
         rw = v.wheel_radius
 

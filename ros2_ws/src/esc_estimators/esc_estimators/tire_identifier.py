@@ -91,8 +91,12 @@ WARM_UP_STEPS = 5
 @dataclass(frozen=True)
 class IdentifierConfig:
     period: float = spec('update period, s', 0.001, 1.0)
-    filter_cutoff_hz: float = spec("low-pass cut-off of r' and of every signal of (I2), Hz",
+    filter_cutoff_hz: float = spec("low-pass cut-off of the state's r' (the estimator's "
+                                   "derivative_cutoff_hz): sizes the state's force noise, Hz",
                                    0.5, 50.0)
+    regression_cutoff_hz: float = spec("low-pass cut-off of r' and of every signal of (I2), Hz",
+                                       0.1, 50.0)
+
     stiffness_variance: float = spec('initial variance of C_prior / C (1 = the prior may be off '
                                      'by its own size)', 1e-6, 10.0)
     offset_variance: float = spec('initial variance of the slip-angle offset b, rad^2', 0.0, 1.0)
@@ -102,6 +106,8 @@ class IdentifierConfig:
     slip_noise: float = spec('variance of lag(delta - L r / v_x) about the model, rad^2',
                              1e-12, 1.0)
     min_information: float = spec("a sample teaches C only if h' P h / R reaches this", 0.0, 1e6)
+    noise_significance: float = spec('sigma of the force noise by which a force must fall short '
+                                     'of the linear tire to count as bent', 0.0, 10.0)
     linear_utilisation: float = spec('|F_y| / (mu_y F_z) of both axles at most this for a C '
                                      'sample (near-linear tires)', 0.0, 1.0)
     linear_ratio: float = spec('|F_y| / (C |tan alpha|) of the state below which an axle looks '
@@ -158,20 +164,24 @@ class StiffnessIdentifier:
     def excitation(self) -> tuple[float, float]:
         return tuple(max(0.0, 1.0 - math.sqrt(self.p[i, i] / self.p0[i, i])) for i in range(2))
 
-    def update(self, z: float, s_front: float, s_rear: float) -> bool:
-        """One RLS step if the sample is informative; True if it taught."""
+    def update(self, z: float, s: tuple[float, float], s_instrument: tuple[float, float],
+               noise: float) -> bool:
+        """One instrumental-variable RLS step if the sample is informative; True if it
+        taught. ``s``: the axle slips s_f, s_r of the measured forces; ``s_instrument``: the
+        same from the instrument forces; ``noise``: variance of z about the model."""
         cfg = self.cfg
         self.taught[:] = False
-        h = np.array([s_front / self.prior[0], -s_rear / self.prior[1], 1.0])
+        h = np.array([s[0] / self.prior[0], -s[1] / self.prior[1], 1.0])
+        zeta = np.array([s_instrument[0] / self.prior[0], -s_instrument[1] / self.prior[1], 1.0])
         p = self.p + np.diag(self.q)
-        ph = p @ h
-        information = float(h @ ph) / cfg.slip_noise
-        if information < cfg.min_information:
+        pz = p @ zeta
+        information = float(zeta @ pz)
+        if information / noise < cfg.min_information:
             return False
-        gain = ph / (float(h @ ph) + cfg.slip_noise)
+        gain = pz / (information + noise)
         self.theta += gain * (z - float(h @ self.theta))
         before = np.diag(p).copy()
-        p = p - np.outer(gain, ph)
+        p = p - np.outer(gain, pz)
         # the random walk never takes a variance above its initial value (no wind-up)
         scale = np.sqrt(np.minimum(np.diag(self.p0) / np.maximum(np.diag(p), 1e-300), 1.0))
         self.p = 0.5 * (p + p.T) * np.outer(scale, scale)
@@ -195,10 +205,11 @@ class FrictionIdentifier:
         lo, hi = self.cfg.mu_bounds
         return min(max(self.theta * self.scale, lo), hi)
 
-    def update(self, t: float, fy: float, fz: float, fx: float, c: float) -> bool:
-        """A bent sample (|F_y| / (C |tan alpha|) < bent_ratio) teaches mu; True if it did."""
+    def update(self, t: float, fy: float, fz: float, fx: float, c: float, force_std: float) -> bool:
+        """A bent sample (|F_y| below bent_ratio C |tan alpha| by more than noise_significance
+        x ``force_std``, the force's noise) teaches mu; True if it did."""
         cfg = self.cfg
-        if abs(fy) / (c * abs(t)) >= cfg.bent_ratio:
+        if abs(fy) >= cfg.bent_ratio * c * abs(t) - cfg.noise_significance * force_std:
             return False
         mu = self.mu
         mu_y = math.sqrt(max(mu * mu - (fx / fz) ** 2, 1e-4))
@@ -207,7 +218,7 @@ class FrictionIdentifier:
         predicted = sign * mu_y * (1.0 - (1.0 - u) ** 3)
         h = sign * (1.0 - (1.0 - u) ** 3 - 3.0 * u * (1.0 - u) ** 2) * mu / mu_y * self.scale
         self.var = min(self.var + cfg.process_noise, cfg.initial_covariance)
-        gain = self.var * h / (h * h * self.var + cfg.measurement_noise)
+        gain = self.var * h / (h * h * self.var + cfg.measurement_noise + (force_std / fz) ** 2)
         self.theta += gain * (fy / fz - predicted)
         self.var *= 1.0 - gain * h
         lo, hi = cfg.mu_bounds
@@ -253,22 +264,38 @@ class MatchedSignals:
 
     def __init__(self, period: float, cutoff_hz: float) -> None:
         self.rdot = FilteredDerivative(period, cutoff_hz)
+        self.steer_rate = FilteredDerivative(period, cutoff_hz)
         self.alpha = self.rdot.alpha
         self.previous: np.ndarray | None = None
         self.value: np.ndarray | None = None
 
-    def update(self, yaw_rate: float, signals: np.ndarray) -> tuple[float, np.ndarray]:
+    def update(self, yaw_rate: float, steer_angle: float,
+               signals: np.ndarray) -> tuple[float, float, np.ndarray]:
+        """r', delta' and the other signals, all equally late."""
         rdot = self.rdot.update(yaw_rate)
+        steer_rate = self.steer_rate.update(steer_angle)
         if self.previous is None or self.value is None:
             self.value = signals.copy()
         else:
             self.value += self.alpha * (0.5 * (signals + self.previous) - self.value)
         self.previous = signals.copy()
-        return rdot, self.value
+        return rdot, steer_rate, self.value
 
     def reset(self) -> None:
         self.rdot.reset()
+        self.steer_rate.reset()
         self.previous = None
+
+    def noise_gains(self) -> tuple[float, float]:
+        """Standard deviation of r' and of a matched signal per unit of white noise on
+        their input (stationary): r' = low-pass of (x_k - x_k-1) / dt gives
+        sqrt(2 a^2 / (1 + b)) / dt with b = 1 - a; the half-period mean then low-pass,
+        sqrt(sum g_j^2) of its impulse response g."""
+        a, dt = self.alpha, self.rdot.dt
+        b = 1.0 - a
+        low_pass = a * b ** np.arange(math.ceil(math.log(1e-9) / math.log(b)) if b > 0 else 1)
+        mean = 0.5 * (low_pass + np.concatenate(([0.0], low_pass[:-1])))
+        return math.sqrt(2.0 * a * a / (1.0 + b)) / dt, float(np.sqrt(np.sum(mean ** 2)))
 
 
 class TireIdentifier:
@@ -283,7 +310,17 @@ class TireIdentifier:
         self.v = vehicle
         self.cfg = config
         self.x, self.y = positions(vehicle)
-        self.matched = MatchedSignals(config.period, config.filter_cutoff_hz)
+        gyro = vehicle.sensor_noise.yaw_rate_std
+        self.matched = MatchedSignals(config.period, config.regression_cutoff_hz)
+        self.rdot_std, self.level_std = (gyro * g for g in self.matched.noise_gains())
+        state_rdot_std = gyro * MatchedSignals(config.period, config.filter_cutoff_hz).noise_gains()[0]
+        self.steer_std = vehicle.sensor_noise.steering_resolution / math.sqrt(12.0) \
+            / vehicle.steering_ratio
+        # axle-force noise of the state (eq. 1-2): m a_y split by l_r / L, l_f / L; I_z r' / L
+        ay_force = vehicle.mass * vehicle.sensor_noise.acceleration_std / vehicle.wheelbase
+        yaw_force = vehicle.yaw_inertia * state_rdot_std / vehicle.wheelbase
+        self.force_std = (math.hypot(ay_force * vehicle.lr, yaw_force),
+                          math.hypot(ay_force * vehicle.lf, yaw_force))
         self.lagged_slip = np.zeros(2)       # front, rear slip angle of the state, lagged
         self.warm = 0                        # samples since the matched filters (re)started
         self.lagged_z = 0.0                  # lag(delta - L r / v_x), (I2)
@@ -350,9 +387,9 @@ class TireIdentifier:
             self.lagged_slip += lag * (np.array([
                 0.5 * (state.slip_angle[0] + state.slip_angle[1]),
                 0.5 * (state.slip_angle[2] + state.slip_angle[3])]) - self.lagged_slip)
-            z, matched = self._matched(state, lag)
+            z, matched, instrument = self._matched(state, lag)
             if trusted and state.vx >= cfg.min_speed and self.warm >= WARM_UP_STEPS:
-                c_taught = self._teach_stiffness(state, z, *matched)
+                c_taught = self._teach_stiffness(state, z, matched, instrument)
                 mu_taught = self._teach_friction(state, fzf, fzr, fxf, fxr)
         else:
             self.matched.reset()
@@ -370,23 +407,36 @@ class TireIdentifier:
         self.last = self._estimate(state.step, c_taught or mu_taught, mu_taught, floored)
         return self.last
 
-    def _matched(self, state: StateEstimate, lag: float) -> tuple[float, tuple]:
-        """lag(delta - L r / v_x) and the axle forces and loads, all equally late."""
+    def _matched(self, state: StateEstimate, lag: float) -> tuple[float, tuple, tuple]:
+        """lag(delta - L r / v_x), the axle forces and loads, all equally late, and the
+        instrument forces: the same balance with r' replaced by the steady yaw-rate gain
+        times delta' (correlated with the true r', not with the gyro's noise)."""
         v = self.v
         raw = np.concatenate(([state.ay, state.steer_angle,
                                state.steer_angle - v.wheelbase * state.yaw_rate / state.vx],
                               state.fx, state.fz))
-        rdot, f = self.matched.update(state.yaw_rate, raw)
+        rdot, steer_rate, f = self.matched.update(state.yaw_rate, state.steer_angle, raw)
         self.lagged_z += lag * (f[2] - self.lagged_z)
         fx, fz = f[3:7], f[7:11]
-        fy_f, fy_r = axle_lateral_forces(v, self.x, self.y, f[0], rdot, f[1], fx, fz)
-        return self.lagged_z, (fy_f, fy_r, fz[0] + fz[1], fz[2] + fz[3], fx[0] + fx[1],
-                               fx[2] + fx[3])
+        loads = (fz[0] + fz[1], fz[2] + fz[3], fx[0] + fx[1], fx[2] + fx[3])
+        forces = axle_lateral_forces(v, self.x, self.y, f[0], rdot, f[1], fx, fz)
+        instrument = axle_lateral_forces(v, self.x, self.y, f[0],
+                                         self._steady_yaw_gain(state.vx) * steer_rate, f[1], fx, fz)
+        return self.lagged_z, forces + loads, instrument
 
-    def _teach_stiffness(self, state: StateEstimate, z: float, fy_f: float, fy_r: float,
-                         fzf: float, fzr: float, fxf: float, fxr: float) -> bool:
+    def _steady_yaw_gain(self, vx: float) -> float:
+        """r / delta of the linear car in steady cornering, v_x / (L + K v_x^2), with the
+        understeer gradient K of the current C (an understeering K, never below 0)."""
+        v = self.v
+        c_f, c_r = self.stiffness.c
+        k = max(v.mass / v.wheelbase * (v.lr / c_f - v.lf / c_r), 0.0)
+        return vx / (v.wheelbase + k * vx * vx)
+
+    def _teach_stiffness(self, state: StateEstimate, z: float, matched: tuple,
+                         instrument: tuple[float, float]) -> bool:
         if not self._on_linear_part(state):
             return False
+        fy_f, fy_r, fzf, fzr, fxf, fxr = matched
         mu = self._fused_mu()[0]
         tops = []
         for fy, fz, fx in ((fy_f, fzf, fxf), (fy_r, fzr, fxr)):
@@ -394,8 +444,12 @@ class TireIdentifier:
             if abs(fy) > self.cfg.linear_utilisation * top:
                 return False
             tops.append(top)
-        return self.stiffness.update(z, brush_tire.weighted_slip(fy_f, tops[0]),
-                                     brush_tire.weighted_slip(fy_r, tops[1]))
+        noise = self.cfg.slip_noise + self.steer_std ** 2 \
+            + (self.v.wheelbase * self.level_std / state.vx) ** 2
+        slips = tuple(brush_tire.weighted_slip(f, top) for f, top in zip((fy_f, fy_r), tops, strict=True))
+        instrument_slips = tuple(brush_tire.weighted_slip(f, top)
+                                 for f, top in zip(instrument, tops, strict=True))
+        return self.stiffness.update(z, slips, instrument_slips, noise)
 
     def _on_linear_part(self, state: StateEstimate) -> bool:
         """No axle's state looks bent: |F_y| / (C |tan alpha|) >= linear_ratio wherever
@@ -412,11 +466,11 @@ class TireIdentifier:
                         fxr: float) -> bool:
         c_f, c_r = self.stiffness.c
         taught = False
-        for axle, alpha, fy, fz, fx, c in (
-                (self.front, self.lagged_slip[0], state.fy_front, fzf, fxf, c_f),
-                (self.rear, self.lagged_slip[1], state.fy_rear, fzr, fxr, c_r)):
+        for axle, alpha, fy, fz, fx, c, std in (
+                (self.front, self.lagged_slip[0], state.fy_front, fzf, fxf, c_f, self.force_std[0]),
+                (self.rear, self.lagged_slip[1], state.fy_rear, fzr, fxr, c_r, self.force_std[1])):
             if abs(alpha) >= self.cfg.min_slip_angle and fy * alpha > 0.0:
-                taught = axle.update(math.tan(alpha), fy, fz, fx, c) or taught
+                taught = axle.update(math.tan(alpha), fy, fz, fx, c, std) or taught
         return taught
 
     def _fused_mu(self) -> tuple[float, float]:

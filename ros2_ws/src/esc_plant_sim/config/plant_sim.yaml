@@ -16,10 +16,15 @@ plant_sim:
     wait_for_controller: true
     discovery_timeout_s: 20.0
     noise_seed: 0
+    noise_profile: ''             # production_plus / production_minus: the sensor set the
+                                  # ESC is designed for (gyro, accelerometers, 0.1 deg steering
+                                  # steps, 48-tooth wheel encoders, offsets > 0 / < 0); '' = the lists
     # order: steering_wheel_angle, wheel_speed, engine_torque, master_cylinder_pressure,
     #        brake_pressure, ax, ay, yaw_rate (SI units)
     noise_std: [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]
     noise_bias: [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]
+    noise_resolution: [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]
+    encoder_teeth: 0              # wheel speeds from tooth edges (0: the true speed)
     summary_path: ''
     timing_log: ''
     # fault injection, added to the scenario's faults: (esc_plant_sim/faults.py), e.g.

@@ -45,7 +45,7 @@ from esc_common.signals import BrakeTargets, MasterRelative
 from esc_interfaces.msg import BrakeCommand, PlantTruth, SensorData
 from esc_plant_sim.faults import Fault, check_within, describe, faults_from_text
 from esc_plant_sim.offline import make_plant
-from esc_plant_sim.sensors import CHANNELS, SensorNoise
+from esc_plant_sim.sensors import CHANNELS, PROFILES, SensorNoise, noise_profile
 from esc_ros.bag_analysis import PLANT_DIAGNOSTICS
 from esc_ros.conversions import brakes_from_msg, sensor_message, step_stamp, truth_message
 from esc_ros.esc_node import DIAGNOSTIC_EVERY, HEARTBEAT_S
@@ -133,15 +133,27 @@ class PlantSimNode(Node):
 
     def _declare_noise(self) -> SensorNoise:
         seed = declare(self, 'noise_seed', 0, 'seed of the sensor noise', 0, 2**31 - 1)
+        profile = declare(self, 'noise_profile', '',
+                          "named sensor set replacing the noise_* lists: '' (the lists), "
+                          f'{" or ".join(PROFILES)} (esc_plant_sim/sensors.py, production_noise)')
         std = declare(self, 'noise_std', [0.0] * len(CHANNELS),
                       f'sensor noise standard deviation, SI, in the order {list(CHANNELS)}')
         bias = declare(self, 'noise_bias', [0.0] * len(CHANNELS),
                        f'sensor bias, SI, in the order {list(CHANNELS)}')
-        for name, values in (('noise_std', std), ('noise_bias', bias)):
+        resolution = declare(self, 'noise_resolution', [0.0] * len(CHANNELS),
+                             f'sensor quantisation step, SI (0: none), in the order {list(CHANNELS)}')
+        teeth = declare(self, 'encoder_teeth', 0,
+                        'wheel speeds from the tooth edges of a ring of this many teeth (0: ideal)',
+                        0, 1000)
+        if profile:
+            return noise_profile(profile, seed)
+        for name, values in (('noise_std', std), ('noise_bias', bias),
+                             ('noise_resolution', resolution)):
             if len(values) != len(CHANNELS):
                 raise ValueError(f'parameter {name}: needs {len(CHANNELS)} values, got {len(values)}')
         return SensorNoise(dict(zip(CHANNELS, std, strict=True)),
-                           dict(zip(CHANNELS, bias, strict=True)), seed)
+                           dict(zip(CHANNELS, bias, strict=True)), seed,
+                           dict(zip(CHANNELS, resolution, strict=True)), teeth)
 
     def _declare_faults(self) -> tuple[Fault, ...]:
         text = declare(self, 'faults', '',

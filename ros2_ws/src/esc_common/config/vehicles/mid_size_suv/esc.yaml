@@ -57,6 +57,16 @@ sensors:
   pressure_rate_max: 5.0e+8          # Pa/s [est]
   engine_torque_min: -200.0          # N m [est]
   engine_torque_max: 550.0           # N m, above the engine's maximum [est]
+sensor_noise:
+  # What the ESC's filters and thresholds are designed for: production sensors' noise
+  # (1 sigma) and the largest zero-point offsets they may have (SI).
+  yaw_rate_std: 0.0052               # rad/s (0.3 deg/s), MEMS gyro [est]
+  yaw_rate_offset: 0.0087            # rad/s (0.5 deg/s) [est]
+  acceleration_std: 0.05             # m/s^2 [est]
+  acceleration_offset: 0.1           # m/s^2 [est]
+  steering_resolution: 0.0017        # rad (0.1 deg) steering-wheel angle sensor step [est]
+  steering_offset: 0.035             # rad (2 deg) steering-wheel angle offset [est]
+  wheel_teeth: 48                    # teeth of the wheel-speed encoder ring [est]
 tire_priors:
   # What the ESC calibration knows about the car: priors of the tire identifier and the
   # reference model's linear car. Round calibration values, not the plant's tire data.

@@ -1,0 +1,80 @@
+"""Zero-point offsets of the gyro, the lateral accelerometer and the steering-wheel angle
+sensor, learnt while driving as production ESCs learn them.
+
+Learning happens in straight driving only, where the references are exact: the wheel
+speeds of a free-rolling axle give a yaw rate of their own, r_wheels = (v_right - v_left) /
+track (the sensor monitor's ``wheel_yaw_rate``, each wheel corrected by its linear-tire
+slip), without the gyro's offset; the car drives straight while |r_wheels| stays below
+``straight_yaw_rate`` and the corrected a_y and road-wheel angle stay within
+``STRAIGHT_AY`` and ``STRAIGHT_STEER`` (well above the largest offsets) for
+``settle_s``. Then r_gyro - r_wheels is the gyro's offset, a_y reads its offset, and the
+road-wheel angle its offset plus L r / v_x (eq. 5-6 at a near-zero slip difference). In
+cornering the wheel reference is not exact (lateral slip, load-dependent rolling radii):
+nothing is learnt there.
+
+Each offset is a first-order low-pass of its target with time constant ``time_constant``,
+starting from 0 and bounded by twice the calibration's largest offset of that sensor (a
+larger one is a sensor fault, the monitor's business). Nothing is learnt from a channel the
+monitor flags. The corrected signals are what the estimator, and through the state every
+block downstream, works with.
+"""
+from dataclasses import dataclass
+import math
+
+from esc_common.vehicle import VehicleParams
+
+#: the learnt offset may reach this multiple of the calibration's largest offset
+OFFSET_MARGIN = 2.0
+STRAIGHT_AY = 0.5        # m/s^2, |a_y - offset| of straight driving
+STRAIGHT_STEER = 0.01    # rad, |road-wheel angle - offset| of straight driving
+
+
+@dataclass
+class Offsets:
+    yaw_rate: float = 0.0          # rad/s
+    ay: float = 0.0                # m/s^2
+    steer_angle: float = 0.0       # rad, road wheel
+
+
+class OffsetLearner:
+    """Learns the offsets of ``Offsets`` from believed samples, one update per step."""
+
+    def __init__(self, vehicle: VehicleParams, period: float, time_constant: float,
+                 min_speed: float, straight_yaw_rate: float, settle_s: float) -> None:
+        self.v = vehicle
+        self.period = period
+        self.settle_s = settle_s
+        self.straight_s = 0.0            # how long the car has driven straight
+        self.gain = 1.0 - math.exp(-period / time_constant) if time_constant > 0.0 else 0.0
+        self.min_speed = min_speed
+        self.straight_yaw_rate = straight_yaw_rate
+        noise = vehicle.sensor_noise
+        self.bounds = Offsets(OFFSET_MARGIN * noise.yaw_rate_offset,
+                              OFFSET_MARGIN * noise.acceleration_offset,
+                              OFFSET_MARGIN * noise.steering_offset / vehicle.steering_ratio)
+        self.offsets = Offsets()
+
+    def _learn(self, name: str, target: float) -> None:
+        bound = getattr(self.bounds, name)
+        value = getattr(self.offsets, name)
+        value += self.gain * (target - value)
+        setattr(self.offsets, name, min(max(value, -bound), bound))
+
+    def update(self, yaw_rate: float, wheel_yaw_rate: float | None, ay: float, steer_angle: float,
+               vx: float | None, believed: dict[str, bool]) -> Offsets:
+        """One step with the raw (believed) gyro, a_y and road-wheel angle; ``believed``
+        names the channels the monitor did not flag. Returns the offsets to subtract."""
+        off = self.offsets
+        straight = wheel_yaw_rate is not None and vx is not None and vx >= self.min_speed \
+            and abs(wheel_yaw_rate) < self.straight_yaw_rate and abs(ay - off.ay) < STRAIGHT_AY \
+            and abs(steer_angle - off.steer_angle) < STRAIGHT_STEER
+        self.straight_s = self.straight_s + self.period if straight else 0.0
+        if self.straight_s < self.settle_s - 1e-9:
+            return off
+        if believed['yaw_rate']:
+            self._learn('yaw_rate', yaw_rate - wheel_yaw_rate)
+        if believed['ay']:
+            self._learn('ay', ay)
+        if believed['steering_wheel_angle']:
+            self._learn('steer_angle', steer_angle - self.v.wheelbase * wheel_yaw_rate / vx)
+        return off
