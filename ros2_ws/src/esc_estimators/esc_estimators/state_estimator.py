@@ -3,8 +3,10 @@
 From the production sensors it estimates, every 20 ms:
 - v_x: a_x integration (v_x' = a_x + r v_y) corrected towards the speed implied by the
   wheels that are free-rolling (little brake pressure, little drive torque); while every
-  wheel is braked only the fastest wheel may pull the estimate up (a braked wheel is
-  slower than the car), so ESC or driver braking cannot drag v_x down.
+  wheel is braked, towards the braked wheels still in the linear range, each corrected by
+  the slip its force implies (kappa = F_x / C_x, C_x scaled with the load), else only the
+  fastest wheel may pull the estimate up (a braked wheel is slower than the car), so ESC or
+  driver braking cannot drag v_x down.
 - v_y by multiple observers (paper ref. [21]): a kinematic observer
   (v_y' = a_y - r v_x, a_y corrected for body roll) and a tire-model observer that
   inverts the brush curve (eq. 14-15) of the least-utilised axle with the identified
@@ -111,6 +113,7 @@ class VehicleStateEstimator:
         self.offsets = OffsetLearner(vehicle, config.period, config.offset_time_constant_s,
                                      config.min_speed, STRAIGHT_YAW_RATE, config.offset_settle_s)
         self._vx_max = vehicle.sensor_limits.wheel_speed_max * vehicle.wheel_radius
+        self._static_fz = np.array(vehicle.static_loads())
         self.vx: float | None = None
         self.vy = 0.0
         self._trust = 0.0                 # s of trusted model observer since (re)init
@@ -204,12 +207,12 @@ class VehicleStateEstimator:
 
         # longitudinal speed
         believed = np.array([not checked.faulty & BIT[f'wheel_speed[{i}]'] for i in range(4)])
-        vx = self._update_speed(s, ax, r, delta, fx, believed)
+        vx = self._update_speed(s, ax, r, delta, fx, fz, believed)
         notes = []
         if not (math.isfinite(vx) and -1.0 <= vx <= self._vx_max):
             notes.append(f'v_x {vx:.3g} m/s out of bounds: re-initialised from the wheels')
             self.vx = None
-            vx = self._update_speed(s, ax, r, delta, fx, believed)
+            vx = self._update_speed(s, ax, r, delta, fx, fz, believed)
             self._restart_lateral()
 
         # lateral speed: kinematic prediction + tire-model correction
@@ -287,9 +290,10 @@ class VehicleStateEstimator:
         return (s.wheel_speed * self.v.wheel_radius - vyi * np.sin(d)) / np.cos(d) + r * self.y
 
     def _update_speed(self, s: SensorSample, ax: float, r: float, delta: float, fx: np.ndarray,
-                      believed: np.ndarray) -> float:
+                      fz: np.ndarray, believed: np.ndarray) -> float:
         """v_x from a_x integration corrected by the believed wheels (a substituted wheel
-        speed is not evidence)."""
+        speed is not evidence): the free-rolling ones; else the braked ones in the linear
+        range, each corrected by its slip; else only the fastest may pull v_x up."""
         cfg, dt = self.cfg, self.cfg.period
         wheel_vx = self._wheel_speed_estimates(s, r, delta)
         if self.vx is None:
@@ -303,9 +307,16 @@ class VehicleStateEstimator:
             * self.v.longitudinal_stiffness
         free = (s.brake_pressure < cfg.free_wheel_pressure) & torque_free \
             & (np.abs(slip) < cfg.free_wheel_slip) & believed
+        # a braked wheel in the linear range rolls at v (1 + kappa), kappa = F_x / C_x(F_z)
+        kappa = fx / (self.v.longitudinal_stiffness * np.maximum(fz, 1.0) / self._static_fz)
+        linear = believed & (np.abs(kappa) < cfg.free_wheel_slip) \
+            & (np.abs(slip - kappa) < cfg.free_wheel_slip)
         if np.any(free):
             target = float(np.mean(wheel_vx[free]))
             gain = cfg.speed_gain_free
+        elif np.any(linear):
+            target = float(np.mean(wheel_vx[linear] / (1.0 + kappa[linear])))
+            gain = cfg.speed_gain_braked
         else:
             target = max(float(np.max(wheel_vx[believed])), predicted) if believed.any() else predicted
             gain = cfg.speed_gain_braked

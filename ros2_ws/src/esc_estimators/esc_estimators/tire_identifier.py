@@ -106,8 +106,9 @@ class IdentifierConfig:
     slip_noise: float = spec('variance of lag(delta - L r / v_x) about the model, rad^2',
                              1e-12, 1.0)
     min_information: float = spec("a sample teaches C only if h' P h / R reaches this", 0.0, 1e6)
-    noise_significance: float = spec('sigma of the force noise by which a force must fall short '
-                                     'of the linear tire to count as bent', 0.0, 10.0)
+    noise_significance: float = spec('sigma of its noise a force must exceed to count: a '
+                                     'shortfall from the linear tire as bent, an instrument force '
+                                     'as cornering (else only the offset b is learnt)', 0.0, 10.0)
     linear_utilisation: float = spec('|F_y| / (mu_y F_z) of both axles at most this for a C '
                                      'sample (near-linear tires)', 0.0, 1.0)
     linear_ratio: float = spec('|F_y| / (C |tan alpha|) of the state below which an axle looks '
@@ -165,14 +166,19 @@ class StiffnessIdentifier:
         return tuple(max(0.0, 1.0 - math.sqrt(self.p[i, i] / self.p0[i, i])) for i in range(2))
 
     def update(self, z: float, s: tuple[float, float], s_instrument: tuple[float, float],
-               noise: float) -> bool:
+               noise: float, offset_only: bool = False) -> bool:
         """One instrumental-variable RLS step if the sample is informative; True if it
         taught. ``s``: the axle slips s_f, s_r of the measured forces; ``s_instrument``: the
-        same from the instrument forces; ``noise``: variance of z about the model."""
+        same from the instrument forces; ``noise``: variance of z about the model;
+        ``offset_only``: the forces are within their noise (straight driving), the sample
+        teaches b alone."""
         cfg = self.cfg
         self.taught[:] = False
-        h = np.array([s[0] / self.prior[0], -s[1] / self.prior[1], 1.0])
-        zeta = np.array([s_instrument[0] / self.prior[0], -s_instrument[1] / self.prior[1], 1.0])
+        if offset_only:
+            h = zeta = np.array([0.0, 0.0, 1.0])
+        else:
+            h = np.array([s[0] / self.prior[0], -s[1] / self.prior[1], 1.0])
+            zeta = np.array([s_instrument[0] / self.prior[0], -s_instrument[1] / self.prior[1], 1.0])
         p = self.p + np.diag(self.q)
         pz = p @ zeta
         information = float(zeta @ pz)
@@ -321,6 +327,9 @@ class TireIdentifier:
         yaw_force = vehicle.yaw_inertia * state_rdot_std / vehicle.wheelbase
         self.force_std = (math.hypot(ay_force * vehicle.lr, yaw_force),
                           math.hypot(ay_force * vehicle.lf, yaw_force))
+        # the instrument's axle forces of (I2): m a_y only (its r' has no gyro noise), low-passed
+        level = self.matched.noise_gains()[1]
+        self.regression_force_std = (ay_force * vehicle.lr * level, ay_force * vehicle.lf * level)
         self.lagged_slip = np.zeros(2)       # front, rear slip angle of the state, lagged
         self.warm = 0                        # samples since the matched filters (re)started
         self.lagged_z = 0.0                  # lag(delta - L r / v_x), (I2)
@@ -449,7 +458,9 @@ class TireIdentifier:
         slips = tuple(brush_tire.weighted_slip(f, top) for f, top in zip((fy_f, fy_r), tops, strict=True))
         instrument_slips = tuple(brush_tire.weighted_slip(f, top)
                                  for f, top in zip(instrument, tops, strict=True))
-        return self.stiffness.update(z, slips, instrument_slips, noise)
+        significant = any(abs(f) >= self.cfg.noise_significance * std
+                          for f, std in zip(instrument, self.regression_force_std, strict=True))
+        return self.stiffness.update(z, slips, instrument_slips, noise, offset_only=not significant)
 
     def _on_linear_part(self, state: StateEstimate) -> bool:
         """No axle's state looks bent: |F_y| / (C |tan alpha|) >= linear_ratio wherever
