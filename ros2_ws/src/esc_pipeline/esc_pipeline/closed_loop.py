@@ -14,6 +14,7 @@ from esc_common import metrics
 from esc_common.vehicle import VehicleParams
 from esc_pipeline.pipeline import EscPipeline, PipelineOutput
 from esc_plant_sim.offline import Recording, make_plant, run
+from esc_plant_sim.sensors import SensorNoise
 from esc_supervisor.supervisor import VARIANTS
 
 
@@ -29,12 +30,15 @@ class ClosedLoopRun:
 def run_closed_loop(scenario: str, variant: str | None = 'proposed', vehicle: str | None = None,
                     esc_vehicle: str | Path | VehicleParams | None = None,
                     overrides: dict | None = None, scenario_overrides: dict | None = None,
-                    plant_vehicle: str | Path | None = None) -> ClosedLoopRun:
+                    plant_vehicle: str | Path | None = None,
+                    noise: SensorNoise | None = None) -> ClosedLoopRun:
     """Run ``scenario`` with the ESC ``variant`` (None: no ESC at all). ``vehicle`` (car
     name or folder; None: the scenario's) gives the plant its plant.yaml and the ESC its
     esc.yaml; for model-mismatch studies ``plant_vehicle`` gives the plant another car
-    (name, folder or plant.yaml path), ``esc_vehicle`` the ESC another calibration."""
-    plant = make_plant(scenario, plant_vehicle or vehicle, overrides=scenario_overrides)
+    (name, folder or plant.yaml path), ``esc_vehicle`` the ESC another calibration;
+    ``noise``: the plant's sensor noise (None: ideal sensors)."""
+    plant = make_plant(scenario, plant_vehicle or vehicle, overrides=scenario_overrides,
+                       noise=noise)
     if variant is None:
         return ClosedLoopRun(run(plant))
     calibration = esc_vehicle or vehicle or plant.scenario.vehicle
