@@ -6,8 +6,10 @@ speeds of a free-rolling axle give a yaw rate of their own, r_wheels = (v_right 
 track (the sensor monitor's ``wheel_yaw_rate``, each wheel corrected by its linear-tire
 slip), without the gyro's offset; the car drives straight while |r_wheels| stays below
 ``straight_yaw_rate`` and the corrected a_y and road-wheel angle stay within
-``STRAIGHT_AY`` and ``STRAIGHT_STEER`` (well above the largest offsets) for
-``settle_s``. Then r_gyro - r_wheels is the gyro's offset, a_y reads its offset, and the
+``STRAIGHT_AY`` and ``STRAIGHT_STEER`` (well above the largest offsets). A sample is
+learnt from once the car has driven straight for ``settle_s`` before and after it (the
+learning runs ``settle_s`` late, so neither a turn-in nor a turn-out is taken for
+straight). Then r_gyro - r_wheels is the gyro's offset, a_y reads its offset, and the
 road-wheel angle its offset plus L r / v_x (eq. 5-6 at a near-zero slip difference). In
 cornering the wheel reference is not exact (lateral slip, load-dependent rolling radii):
 nothing is learnt there.
@@ -18,6 +20,7 @@ larger one is a sensor fault, the monitor's business). Nothing is learnt from a 
 monitor flags. The corrected signals are what the estimator, and through the state every
 block downstream, works with.
 """
+from collections import deque
 from dataclasses import dataclass
 import math
 
@@ -42,9 +45,9 @@ class OffsetLearner:
     def __init__(self, vehicle: VehicleParams, period: float, time_constant: float,
                  min_speed: float, straight_yaw_rate: float, settle_s: float) -> None:
         self.v = vehicle
-        self.period = period
-        self.settle_s = settle_s
-        self.straight_s = 0.0            # how long the car has driven straight
+        half = max(1, round(settle_s / period))
+        # the last 2 x settle_s + 1 samples: (straight, targets); the centre one is learnt
+        self.window: deque[tuple[bool, dict[str, float]]] = deque(maxlen=2 * half + 1)
         self.gain = 1.0 - math.exp(-period / time_constant) if time_constant > 0.0 else 0.0
         self.min_speed = min_speed
         self.straight_yaw_rate = straight_yaw_rate
@@ -68,13 +71,16 @@ class OffsetLearner:
         straight = wheel_yaw_rate is not None and vx is not None and vx >= self.min_speed \
             and abs(wheel_yaw_rate) < self.straight_yaw_rate and abs(ay - off.ay) < STRAIGHT_AY \
             and abs(steer_angle - off.steer_angle) < STRAIGHT_STEER
-        self.straight_s = self.straight_s + self.period if straight else 0.0
-        if self.straight_s < self.settle_s - 1e-9:
-            return off
-        if believed['yaw_rate']:
-            self._learn('yaw_rate', yaw_rate - wheel_yaw_rate)
-        if believed['ay']:
-            self._learn('ay', ay)
-        if believed['steering_wheel_angle']:
-            self._learn('steer_angle', steer_angle - self.v.wheelbase * wheel_yaw_rate / vx)
+        targets = {}
+        if straight:
+            if believed['yaw_rate']:
+                targets['yaw_rate'] = yaw_rate - wheel_yaw_rate
+            if believed['ay']:
+                targets['ay'] = ay
+            if believed['steering_wheel_angle']:
+                targets['steer_angle'] = steer_angle - self.v.wheelbase * wheel_yaw_rate / vx
+        self.window.append((straight, targets))
+        if len(self.window) == self.window.maxlen and all(w[0] for w in self.window):
+            for name, target in self.window[len(self.window) // 2][1].items():
+                self._learn(name, target)
         return off

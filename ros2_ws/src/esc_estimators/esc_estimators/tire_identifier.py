@@ -86,6 +86,8 @@ TAUGHT_FRACTION = 1e-3
 #: samples after the matched filters (re)start before C is taught (r' needs two samples and
 #: its low-pass a few more; the slips' lags start from zero)
 WARM_UP_STEPS = 5
+#: largest share of not-linear samples in the regression filter's memory of a C sample
+BENT_SHARE = 0.05
 
 
 @dataclass(frozen=True)
@@ -319,6 +321,7 @@ class TireIdentifier:
         gyro = vehicle.sensor_noise.yaw_rate_std
         self.matched = MatchedSignals(config.period, config.regression_cutoff_hz)
         self.rdot_std, self.level_std = (gyro * g for g in self.matched.noise_gains())
+        self.bent_share = 0.0        # low-passed (as (I2)) indicator of not-linear samples
         state_rdot_std = gyro * MatchedSignals(config.period, config.filter_cutoff_hz).noise_gains()[0]
         self.steer_std = vehicle.sensor_noise.steering_resolution / math.sqrt(12.0) \
             / vehicle.steering_ratio
@@ -327,9 +330,14 @@ class TireIdentifier:
         yaw_force = vehicle.yaw_inertia * state_rdot_std / vehicle.wheelbase
         self.force_std = (math.hypot(ay_force * vehicle.lr, yaw_force),
                           math.hypot(ay_force * vehicle.lf, yaw_force))
-        # the instrument's axle forces of (I2): m a_y only (its r' has no gyro noise), low-passed
+        # the instrument's axle forces of (I2) come from m a_y alone (its r' has no gyro
+        # noise): below what the accelerometer's offset and noise (low-passed) can make,
+        # within noise_significance sigma, a sample is straight driving
         level = self.matched.noise_gains()[1]
-        self.regression_force_std = (ay_force * vehicle.lr * level, ay_force * vehicle.lf * level)
+        spec = vehicle.sensor_noise
+        straight_ay = spec.acceleration_offset + config.noise_significance * spec.acceleration_std * level
+        self.straight_force = tuple(vehicle.mass * straight_ay * arm / vehicle.wheelbase
+                                    for arm in (vehicle.lr, vehicle.lf))
         self.lagged_slip = np.zeros(2)       # front, rear slip angle of the state, lagged
         self.warm = 0                        # samples since the matched filters (re)started
         self.lagged_z = 0.0                  # lag(delta - L r / v_x), (I2)
@@ -402,7 +410,7 @@ class TireIdentifier:
                 mu_taught = self._teach_friction(state, fzf, fzr, fxf, fxr)
         else:
             self.matched.reset()
-            self.warm = 0
+            self.warm, self.bent_share = 0, 0.0
         floored = False
         if forces:
             self.utilisation.append(axle_utilisation(state))
@@ -443,23 +451,25 @@ class TireIdentifier:
 
     def _teach_stiffness(self, state: StateEstimate, z: float, matched: tuple,
                          instrument: tuple[float, float]) -> bool:
-        if not self._on_linear_part(state):
-            return False
+        """A C sample while both axles are near-linear and the regression filter holds less
+        than ``BENT_SHARE`` of not-linear samples (its low-pass would otherwise carry a bent
+        past into a linear present)."""
         fy_f, fy_r, fzf, fzr, fxf, fxr = matched
         mu = self._fused_mu()[0]
-        tops = []
-        for fy, fz, fx in ((fy_f, fzf, fxf), (fy_r, fzr, fxr)):
-            top = brush_tire.available_lateral(mu, fz, fx)
-            if abs(fy) > self.cfg.linear_utilisation * top:
-                return False
-            tops.append(top)
+        tops = [brush_tire.available_lateral(mu, fz, fx) for fz, fx in ((fzf, fxf), (fzr, fxr))]
+        linear = self._on_linear_part(state) and all(
+            abs(fy) <= self.cfg.linear_utilisation * top
+            for fy, top in zip((fy_f, fy_r), tops, strict=True))
+        self.bent_share += self.matched.alpha * ((0.0 if linear else 1.0) - self.bent_share)
+        if not linear or self.bent_share > BENT_SHARE:
+            return False
         noise = self.cfg.slip_noise + self.steer_std ** 2 \
             + (self.v.wheelbase * self.level_std / state.vx) ** 2
         slips = tuple(brush_tire.weighted_slip(f, top) for f, top in zip((fy_f, fy_r), tops, strict=True))
         instrument_slips = tuple(brush_tire.weighted_slip(f, top)
                                  for f, top in zip(instrument, tops, strict=True))
-        significant = any(abs(f) >= self.cfg.noise_significance * std
-                          for f, std in zip(instrument, self.regression_force_std, strict=True))
+        significant = any(abs(f) >= floor
+                          for f, floor in zip(instrument, self.straight_force, strict=True))
         return self.stiffness.update(z, slips, instrument_slips, noise, offset_only=not significant)
 
     def _on_linear_part(self, state: StateEstimate) -> bool:
