@@ -4,9 +4,9 @@ From the production sensors it estimates, every 20 ms:
 - v_x: a_x integration (v_x' = a_x + r v_y) corrected towards the speed implied by the
   wheels that are free-rolling (little brake pressure, little drive torque); while every
   wheel is braked, towards the braked wheels still in the linear range (|F_x| below half
-  their grip), each corrected by the slip its force implies (kappa = F_x / C_x, C_x scaled with the load), else only the
-  fastest wheel may pull the estimate up (a braked wheel is slower than the car), so ESC or
-  driver braking cannot drag v_x down.
+  their grip), each corrected by the slip its force implies (kappa = F_x / C_x, C_x scaled
+  with the load), else only the fastest wheel may pull the estimate up (a braked wheel
+  is slower than the car), so ESC or driver braking cannot drag v_x down.
 - v_y by multiple observers (paper ref. [21]): a kinematic observer
   (v_y' = a_y - r v_x, a_y corrected for body roll) and a tire-model observer that
   inverts the brush curve (eq. 14-15) of the least-utilised axle with the identified
