@@ -11,12 +11,13 @@ tire_identifier:
     stiffness_variance: 0.25      # C_prior / C known to +-0.5 (1 sigma) before any data
     offset_variance: 1.0e-5       # rad^2: +-0.003 rad of delta - L r / v_x offset (sensor offsets)
     stiffness_process_noise: 1.0e-6
-    offset_process_noise: 1.0e-8  # b follows the estimator's offset learning (about 1e-3 rad in 1 s)
+    offset_process_noise: 1.0e-9
     slip_noise: 1.0e-6            # rad^2: 0.001 rad 1 sigma (steering resolution, gyro noise at speed)
     min_information: 0.01         # a sample must explain 1 % of R to teach
     noise_significance: 3.0       # a bent sample falls short of the linear tire by 3 sigma of force noise
 
     linear_utilisation: 0.5       # both axles below half their available force
+    bent_share: 0.05              # of the 2 Hz filter's memory (6 steps after one bent sample)
     linear_ratio: 0.85            # and neither looking bent in the state's slip angles
     # friction from bent or sliding samples, floored by what the forces prove
     initial_covariance: 1.0

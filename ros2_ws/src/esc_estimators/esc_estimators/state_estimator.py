@@ -3,10 +3,11 @@
 From the production sensors it estimates, every 20 ms:
 - v_x: a_x integration (v_x' = a_x + r v_y) corrected towards the speed implied by the
   wheels that are free-rolling (little brake pressure, little drive torque); while every
-  wheel is braked, towards the braked wheels still in the linear range (|F_x| below half
-  their grip), each corrected by the slip its force implies (kappa = F_x / C_x, C_x scaled
-  with the load), else only the fastest wheel may pull the estimate up (a braked wheel
-  is slower than the car), so ESC or driver braking cannot drag v_x down.
+  wheel is braked, towards the braked wheels still in the linear range (F_x and their
+  share of the axle's F_y within half their grip), each corrected by the slip its force
+  implies (kappa = F_x / C_x, C_x scaled with the load); else only the fastest wheel may
+  pull the estimate up (a braked wheel is slower than the car), so ESC or driver braking
+  cannot drag v_x down.
 - v_y by multiple observers (paper ref. [21]): a kinematic observer
   (v_y' = a_y - r v_x, a_y corrected for body roll) and a tire-model observer that
   inverts the brush curve (eq. 14-15) of the least-utilised axle with the identified
@@ -208,12 +209,12 @@ class VehicleStateEstimator:
 
         # longitudinal speed
         believed = np.array([not checked.faulty & BIT[f'wheel_speed[{i}]'] for i in range(4)])
-        vx = self._update_speed(s, ax, r, delta, fx, fz, tires.mu, believed)
+        vx = self._update_speed(s, ax, r, delta, fx, fz, (fy_front, fy_rear), tires.mu, believed)
         notes = []
         if not (math.isfinite(vx) and -1.0 <= vx <= self._vx_max):
             notes.append(f'v_x {vx:.3g} m/s out of bounds: re-initialised from the wheels')
             self.vx = None
-            vx = self._update_speed(s, ax, r, delta, fx, fz, tires.mu, believed)
+            vx = self._update_speed(s, ax, r, delta, fx, fz, (fy_front, fy_rear), tires.mu, believed)
             self._restart_lateral()
 
         # lateral speed: kinematic prediction + tire-model correction
@@ -291,7 +292,8 @@ class VehicleStateEstimator:
         return (s.wheel_speed * self.v.wheel_radius - vyi * np.sin(d)) / np.cos(d) + r * self.y
 
     def _update_speed(self, s: SensorSample, ax: float, r: float, delta: float, fx: np.ndarray,
-                      fz: np.ndarray, mu: float, believed: np.ndarray) -> float:
+                      fz: np.ndarray, fy_axles: tuple[float, float], mu: float,
+                      believed: np.ndarray) -> float:
         """v_x from a_x integration corrected by the believed wheels (a substituted wheel
         speed is not evidence): the free-rolling ones; else the braked ones in the linear
         range, each corrected by its slip; else only the fastest may pull v_x up."""
@@ -308,10 +310,12 @@ class VehicleStateEstimator:
             * self.v.longitudinal_stiffness
         free = (s.brake_pressure < cfg.free_wheel_pressure) & torque_free \
             & (np.abs(slip) < cfg.free_wheel_slip) & believed
-        # a braked wheel in the linear range (|F_x| below half its grip) rolls at
-        # v (1 + kappa), kappa = F_x / C_x(F_z)
+        # a braked wheel in the linear range (its share of the axle's F_y and its F_x
+        # within half its grip) rolls at v (1 + kappa), kappa = F_x / C_x(F_z)
         kappa = fx / (self.v.longitudinal_stiffness * np.maximum(fz, 1.0) / self._static_fz)
-        linear = believed & (np.abs(fx) < LINEAR_GRIP * mu * fz) \
+        axle_fz = np.repeat([fz[0] + fz[1], fz[2] + fz[3]], 2)
+        fy = np.repeat(fy_axles, 2) * fz / np.maximum(axle_fz, 1.0)
+        linear = believed & (np.hypot(fx, fy) < LINEAR_GRIP * mu * fz) \
             & (np.abs(slip - kappa) < cfg.free_wheel_slip)
         if np.any(free):
             target = float(np.mean(wheel_vx[free]))

@@ -80,14 +80,13 @@ from esc_common.signals import (
 from esc_common.vehicle import VehicleParams
 from esc_common.vehicle_geometry import axle_lateral_forces, positions
 from esc_estimators.filters import FilteredDerivative
+from esc_estimators.linear_car import LinearCar
 
 #: excitation gain below which a parameter counts as held in a step (fraction of its variance)
 TAUGHT_FRACTION = 1e-3
 #: samples after the matched filters (re)start before C is taught (r' needs two samples and
 #: its low-pass a few more; the slips' lags start from zero)
 WARM_UP_STEPS = 5
-#: largest share of not-linear samples in the regression filter's memory of a C sample
-BENT_SHARE = 0.05
 
 
 @dataclass(frozen=True)
@@ -113,6 +112,8 @@ class IdentifierConfig:
                                      'as cornering (else only the offset b is learnt)', 0.0, 10.0)
     linear_utilisation: float = spec('|F_y| / (mu_y F_z) of both axles at most this for a C '
                                      'sample (near-linear tires)', 0.0, 1.0)
+    bent_share: float = spec("largest share of samples where (I2) fails (bent, near sliding) "
+                             "in the regression filter's memory of a C sample", 0.0, 1.0)
     linear_ratio: float = spec('|F_y| / (C |tan alpha|) of the state below which an axle looks '
                                'bent and no C is learnt', 0.0, 1.0)
     initial_covariance: float = spec('initial variance of mu / mu_prior', 1e-6, 1e3)
@@ -272,26 +273,26 @@ class MatchedSignals:
 
     def __init__(self, period: float, cutoff_hz: float) -> None:
         self.rdot = FilteredDerivative(period, cutoff_hz)
-        self.steer_rate = FilteredDerivative(period, cutoff_hz)
+        self.instrument_rdot = FilteredDerivative(period, cutoff_hz)
         self.alpha = self.rdot.alpha
         self.previous: np.ndarray | None = None
         self.value: np.ndarray | None = None
 
-    def update(self, yaw_rate: float, steer_angle: float,
+    def update(self, yaw_rate: float, instrument_yaw_rate: float,
                signals: np.ndarray) -> tuple[float, float, np.ndarray]:
-        """r', delta' and the other signals, all equally late."""
+        """r', the instrument's r' and the other signals, all equally late."""
         rdot = self.rdot.update(yaw_rate)
-        steer_rate = self.steer_rate.update(steer_angle)
+        instrument_rdot = self.instrument_rdot.update(instrument_yaw_rate)
         if self.previous is None or self.value is None:
             self.value = signals.copy()
         else:
             self.value += self.alpha * (0.5 * (signals + self.previous) - self.value)
         self.previous = signals.copy()
-        return rdot, steer_rate, self.value
+        return rdot, instrument_rdot, self.value
 
     def reset(self) -> None:
         self.rdot.reset()
-        self.steer_rate.reset()
+        self.instrument_rdot.reset()
         self.previous = None
 
     def noise_gains(self) -> tuple[float, float]:
@@ -320,8 +321,9 @@ class TireIdentifier:
         self.x, self.y = positions(vehicle)
         gyro = vehicle.sensor_noise.yaw_rate_std
         self.matched = MatchedSignals(config.period, config.regression_cutoff_hz)
+        self.linear_car = LinearCar(vehicle, config.period)
         self.rdot_std, self.level_std = (gyro * g for g in self.matched.noise_gains())
-        self.bent_share = 0.0        # low-passed (as (I2)) indicator of not-linear samples
+        self.spoilt_share = 0.0      # low-passed (as (I2)) indicator of samples where (I2) fails
         state_rdot_std = gyro * MatchedSignals(config.period, config.filter_cutoff_hz).noise_gains()[0]
         self.steer_std = vehicle.sensor_noise.steering_resolution / math.sqrt(12.0) \
             / vehicle.steering_ratio
@@ -410,7 +412,8 @@ class TireIdentifier:
                 mu_taught = self._teach_friction(state, fzf, fzr, fxf, fxr)
         else:
             self.matched.reset()
-            self.warm, self.bent_share = 0, 0.0
+            self.linear_car.reset()
+            self.warm, self.spoilt_share = 0, 0.0
         floored = False
         if forces:
             self.utilisation.append(axle_utilisation(state))
@@ -426,42 +429,38 @@ class TireIdentifier:
 
     def _matched(self, state: StateEstimate, lag: float) -> tuple[float, tuple, tuple]:
         """lag(delta - L r / v_x), the axle forces and loads, all equally late, and the
-        instrument forces: the same balance with r' replaced by the steady yaw-rate gain
-        times delta' (correlated with the true r', not with the gyro's noise)."""
+        instrument forces: the same balance with r' replaced by the linear car's
+        (linear_car.py, the current C): correlated with the true r', not with the gyro's
+        noise."""
         v = self.v
         raw = np.concatenate(([state.ay, state.steer_angle,
                                state.steer_angle - v.wheelbase * state.yaw_rate / state.vx],
                               state.fx, state.fz))
-        rdot, steer_rate, f = self.matched.update(state.yaw_rate, state.steer_angle, raw)
+        model_r = self.linear_car.step(state.steer_angle, state.vx, *self.stiffness.c)
+        rdot, model_rdot, f = self.matched.update(state.yaw_rate, model_r, raw)
         self.lagged_z += lag * (f[2] - self.lagged_z)
         fx, fz = f[3:7], f[7:11]
         loads = (fz[0] + fz[1], fz[2] + fz[3], fx[0] + fx[1], fx[2] + fx[3])
         forces = axle_lateral_forces(v, self.x, self.y, f[0], rdot, f[1], fx, fz)
-        instrument = axle_lateral_forces(v, self.x, self.y, f[0],
-                                         self._steady_yaw_gain(state.vx) * steer_rate, f[1], fx, fz)
+        instrument = axle_lateral_forces(v, self.x, self.y, f[0], model_rdot, f[1], fx, fz)
         return self.lagged_z, forces + loads, instrument
-
-    def _steady_yaw_gain(self, vx: float) -> float:
-        """r / delta of the linear car in steady cornering, v_x / (L + K v_x^2), with the
-        understeer gradient K of the current C (an understeering K, never below 0)."""
-        v = self.v
-        c_f, c_r = self.stiffness.c
-        k = max(v.mass / v.wheelbase * (v.lr / c_f - v.lf / c_r), 0.0)
-        return vx / (v.wheelbase + k * vx * vx)
 
     def _teach_stiffness(self, state: StateEstimate, z: float, matched: tuple,
                          instrument: tuple[float, float]) -> bool:
         """A C sample while both axles are near-linear and the regression filter holds less
-        than ``BENT_SHARE`` of not-linear samples (its low-pass would otherwise carry a bent
-        past into a linear present)."""
+        than ``bent_share`` of samples where (I2) fails (an axle bent in the state's slip
+        angles): its low-pass would otherwise carry them into a linear present. (Samples
+        above linear_utilisation teach nothing, their s(F) depends on the still uncertain
+        mu, but do not spoil the filter: the brush inverse holds there if the curve is not
+        bent; judging them by mu would stop all learning under a low mu prior.)"""
         fy_f, fy_r, fzf, fzr, fxf, fxr = matched
         mu = self._fused_mu()[0]
         tops = [brush_tire.available_lateral(mu, fz, fx) for fz, fx in ((fzf, fxf), (fzr, fxr))]
-        linear = self._on_linear_part(state) and all(
-            abs(fy) <= self.cfg.linear_utilisation * top
-            for fy, top in zip((fy_f, fy_r), tops, strict=True))
-        self.bent_share += self.matched.alpha * ((0.0 if linear else 1.0) - self.bent_share)
-        if not linear or self.bent_share > BENT_SHARE:
+        utilisation = max(abs(fy) / top if top > 0.0 else math.inf
+                          for fy, top in zip((fy_f, fy_r), tops, strict=True))
+        unbent = self._on_linear_part(state)
+        self.spoilt_share += self.matched.alpha * ((0.0 if unbent else 1.0) - self.spoilt_share)
+        if not unbent or utilisation > self.cfg.linear_utilisation or self.spoilt_share > self.cfg.bent_share:
             return False
         noise = self.cfg.slip_noise + self.steer_std ** 2 \
             + (self.v.wheelbase * self.level_std / state.vx) ** 2

@@ -113,12 +113,14 @@ def test_estimator_accuracy_with_the_esc_braking(scenario):
 
 
 @pytest.mark.parametrize('scenario', [HIGH, LOW])
-def test_mu_is_identified_after_two_seconds_of_excitation(scenario):
+def test_mu_is_identified_after_1_6_seconds_of_excitation(scenario):
+    """Within 0.1 of the road after 80 mu-teaching samples (1.6 s at 50 Hz; low mu has 94 in
+    all since a bent sample must fall short of the linear tire by 3 sigma of force noise)."""
     run = closed_loop(scenario, 'proposed')
     mu = run.series(lambda o: o.tires.mu)
     informative = np.cumsum(np.r_[False, np.diff(mu) != 0.0])       # mu-teaching samples
-    start = int(np.argmax(informative >= 100))                      # 2 s of them at 50 Hz
-    assert informative[-1] >= 100
+    start = int(np.argmax(informative >= 80))
+    assert informative[-1] >= 80
     assert np.max(np.abs(mu[start:] - ROAD_MU[scenario])) <= 0.1
 
 

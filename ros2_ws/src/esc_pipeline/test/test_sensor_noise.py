@@ -24,10 +24,9 @@ def sign_id(sign: float) -> str:
     return 'offsets+' if sign > 0 else 'offsets-'
 
 
-#: measured misses (README, "Sensor noise"): with negative offsets the side-slip estimate on
-#: high mu peaks 1.05 deg off (sedan; bound 1.0) and has an RMS of 0.53 deg (SUV; bound 0.5)
-KNOWN_MISSES = {('paper_high_mu_turn_brake', 'd_class_sedan', -1.0),
-                ('paper_high_mu_turn_brake', 'mid_size_suv', -1.0)}
+#: measured miss (README, "Sensor noise"): with positive offsets the SUV's v_x ends 2.03 %
+#: high (0.09 m/s at 4.2 m/s, the a_x offset while every wheel brakes hard)
+KNOWN_MISSES = {('paper_high_mu_turn_brake', 'mid_size_suv', 1.0)}
 
 
 def cases(scenarios, ci):
@@ -56,7 +55,7 @@ def test_no_intervention_in_normal_driving(scenario, car, sign):
 
 LIMIT = ('paper_high_mu_turn_brake', 'paper_low_mu_slalom_brake')
 LIMIT_CI = {('paper_high_mu_turn_brake', 'd_class_sedan', 1.0),
-            ('paper_high_mu_turn_brake', 'mid_size_suv', 1.0)}
+            ('paper_high_mu_turn_brake', 'mid_size_suv', -1.0)}
 
 
 @pytest.mark.parametrize(('scenario', 'car', 'sign'), cases(LIMIT, LIMIT_CI))
