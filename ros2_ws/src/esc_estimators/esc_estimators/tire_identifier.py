@@ -14,24 +14,37 @@ The difference of the axle slip angles needs no v_y (eq. 5-6, small angles):
 The brush inverse writes each slip angle as the axle force times 1/C:
     tan alpha = s(F_y) / C,   s(F) = 3 mu_y F_z (1 - (1 - |F| / (mu_y F_z))^(1/3)) sign F
 (``brush_tire.weighted_slip``; s = F in the linear range), so with theta_i = C_prior,i / C_i, regressors
-h = (s_f / C_prior,f, -s_r / C_prior,r, 1) and a slip-angle offset b (a steering-angle or
-yaw-rate sensor offset; straight driving teaches it, as production ESCs learn offsets)
+h = (s_f / C_prior,f, -s_r / C_prior,r, 1) and a slip-angle offset b (what the
+estimator's offset learning leaves of the steering and gyro offsets)
     lag(delta - L r / v_x) = h . (theta_f, theta_r, b)                            (I2)
-is linear in the unknowns: recursive least squares (Kalman form, 3 x 3 covariance P, a
-small random walk per update instead of forgetting). ``lag`` is the tire's first-order lag
-tau = sigma / v_x (eq. 7-9): the forces of a sample answer the lagged slip. Timing: the
-axle forces need r', a filtered difference (half a period late, then a first-order
-low-pass); a turn-in would read as a soft front tire if the forces came later than the
-slips. So the identifier balances the forces itself (eq. 1-2, as the estimator does) from
-a_y, delta and F_x passed through the same delay and low-pass as its own r', and filters
-delta - L r / v_x alike: every signal of (I2) is equally late.
+is linear in the unknowns. ``lag`` is the tire's first-order lag tau = sigma / v_x (eq.
+7-9): the forces of a sample answer the lagged slip. Timing: the axle forces need r', a
+filtered difference (half a period late, then a first-order low-pass at
+``regression_cutoff_hz``); a turn-in would read as a soft front tire if the forces came
+later than the slips. So the identifier balances the forces itself (eq. 1-2, as the
+estimator does) from a_y, delta and F_x passed through the same delay and low-pass as its
+own r', and filters delta - L r / v_x alike: every signal of (I2) is equally late. The
+low-pass also holds the samples of the last few tenths of a second: a C sample is taken
+only while under ``bent_share`` of that memory comes from bent samples.
 
+Noise: instrumental variables. The gyro's noise enters (I2) twice, in r' (the force
+split) and in L r / v_x, correlated. In steady cornering the force split has no signal
+but that noise, and least squares on noisy regressors drives the estimate in that
+direction to the noise's own regression coefficient (C at its bounds within seconds). The
+update therefore uses an instrument zeta: the same regressor with r' replaced by the r' of
+the linear single-track car driven by the measured steering (linear_car.py, the current C),
+correlated with the true r', not with the gyro's noise:
+    theta += P zeta (z - h . theta) / (zeta' P zeta + R),  P -= P zeta zeta' P / (zeta' P zeta + R)
+(a small random walk on P per update instead of forgetting). R is ``slip_noise`` plus the
+steering quantisation and the gyro noise in L r / v_x, from the calibration's
+``sensor_noise``. A sample whose instrument forces stay below what the accelerometer's
+offset and noise can make is straight driving: it teaches b alone.
 One sample is one equation in (C_f, C_r): steady cornering, where F_yf / F_yr stays at
 l_r / l_f, pins only the understeer gradient (K = m / L (l_r / C_f - l_f / C_r)); C_f and
 C_r separate only when the force ratio varies (turn-in and turn-out, reversals,
 differential braking). The prior carries the direction the data do not see, and a
-sample teaches only if it is informative: its information h' P h / R (the fraction of the
-measurement variance R the parameters still explain) must reach ``min_information``,
+sample teaches only if it is informative: its information zeta' P zeta / R (the fraction of
+the measurement variance R the parameters still explain) must reach ``min_information``,
 otherwise the estimate is held. Per parameter the excitation is 1 - sqrt(P_ii / P_ii,0),
 how much the data have pinned it down. Samples are taken only on the near-linear part of
 both axles (|F_y| / (mu_y F_z) <= ``linear_utilisation``), where (I2) does not depend on
@@ -42,8 +55,10 @@ trusted state (no lateral channel flagged), and v_x >= ``min_speed``.
 Friction
 --------
 mu is the level of the curve's top: a sample on the bent or sliding part of an axle's
-curve (measured |F_y| / (C |tan alpha|) below ``bent_ratio``, alpha from the state) makes a
-one-parameter RLS step on mu / mu_prior with the gradient
+curve (measured |F_y| below ``bent_ratio`` C |tan alpha| by ``noise_significance`` sigma
+of the state's force noise, alpha from the state) makes a one-parameter RLS step on
+mu / mu_prior (measurement variance: ``measurement_noise`` plus that force noise over F_z)
+with the gradient
     dF/dmu = F_z (1 - (1 - u)^3 - 3 u (1 - u)^2) mu / mu_y      (F_z mu / mu_y once sliding);
 the two axles' mu are fused by their information (1 / variance). The force proves a lower
 bound: mu is never below ``floor_fraction`` (0.9: the estimated forces and loads have
@@ -92,8 +107,8 @@ WARM_UP_STEPS = 5
 @dataclass(frozen=True)
 class IdentifierConfig:
     period: float = spec('update period, s', 0.001, 1.0)
-    filter_cutoff_hz: float = spec("low-pass cut-off of the state's r' (the estimator's "
-                                   "derivative_cutoff_hz): sizes the state's force noise, Hz",
+    filter_cutoff_hz: float = spec("low-pass cut-off of r' and of every signal of a friction "
+                                   "sample (as the estimator's derivative_cutoff_hz), Hz",
                                    0.5, 50.0)
     regression_cutoff_hz: float = spec("low-pass cut-off of r' and of every signal of (I2), Hz",
                                        0.1, 50.0)
@@ -139,7 +154,7 @@ class IdentifierConfig:
 
 
 class StiffnessIdentifier:
-    """RLS of (I2) on theta = (C_prior,f / C_f, C_prior,r / C_r, b)."""
+    """Instrumental-variable RLS of (I2) on theta = (C_prior,f / C_f, C_prior,r / C_r, b)."""
 
     def __init__(self, c_prior: tuple[float, float], cfg: IdentifierConfig) -> None:
         self.cfg = cfg
@@ -324,14 +339,16 @@ class TireIdentifier:
         self.linear_car = LinearCar(vehicle, config.period)
         self.rdot_std, self.level_std = (gyro * g for g in self.matched.noise_gains())
         self.spoilt_share = 0.0      # low-passed (as (I2)) indicator of samples where (I2) fails
-        state_rdot_std = gyro * MatchedSignals(config.period, config.filter_cutoff_hz).noise_gains()[0]
+        # friction samples: forces and slip angles through one filter, as the state's r'
+        self.friction_signals = MatchedSignals(config.period, config.filter_cutoff_hz)
+        rdot_gain, level_gain = self.friction_signals.noise_gains()
         self.steer_std = vehicle.sensor_noise.steering_resolution / math.sqrt(12.0) \
             / vehicle.steering_ratio
-        # axle-force noise of the state (eq. 1-2): m a_y split by l_r / L, l_f / L; I_z r' / L
+        # their axle-force noise (eq. 1-2): m a_y split by l_r / L, l_f / L; I_z r' / L
         ay_force = vehicle.mass * vehicle.sensor_noise.acceleration_std / vehicle.wheelbase
-        yaw_force = vehicle.yaw_inertia * state_rdot_std / vehicle.wheelbase
-        self.force_std = (math.hypot(ay_force * vehicle.lr, yaw_force),
-                          math.hypot(ay_force * vehicle.lf, yaw_force))
+        yaw_force = vehicle.yaw_inertia * gyro * rdot_gain / vehicle.wheelbase
+        self.force_std = (math.hypot(ay_force * vehicle.lr * level_gain, yaw_force),
+                          math.hypot(ay_force * vehicle.lf * level_gain, yaw_force))
         # the instrument's axle forces of (I2) come from m a_y alone (its r' has no gyro
         # noise): below what the accelerometer's offset and noise (low-passed) can make,
         # within noise_significance sigma, a sample is straight driving
@@ -407,11 +424,13 @@ class TireIdentifier:
                 0.5 * (state.slip_angle[0] + state.slip_angle[1]),
                 0.5 * (state.slip_angle[2] + state.slip_angle[3])]) - self.lagged_slip)
             z, matched, instrument = self._matched(state, lag)
+            friction = self._friction_sample(state)
             if trusted and state.vx >= cfg.min_speed and self.warm >= WARM_UP_STEPS:
                 c_taught = self._teach_stiffness(state, z, matched, instrument)
-                mu_taught = self._teach_friction(state, fzf, fzr, fxf, fxr)
+                mu_taught = self._teach_friction(*friction)
         else:
             self.matched.reset()
+            self.friction_signals.reset()
             self.linear_car.reset()
             self.warm, self.spoilt_share = 0, 0.0
         floored = False
@@ -482,13 +501,23 @@ class TireIdentifier:
                 return False
         return True
 
-    def _teach_friction(self, state: StateEstimate, fzf: float, fzr: float, fxf: float,
-                        fxr: float) -> bool:
+    def _friction_sample(self, state: StateEstimate) -> tuple:
+        """The axle forces, loads and lagged slip angles of a friction sample, all through
+        the state's r' filter (the state's own forces mix an instantaneous m a_y with a late
+        I_z r': at a fast turn-in they lag the slips and read as a bent curve)."""
+        raw = np.concatenate(([state.ay, state.steer_angle], state.fx, state.fz, self.lagged_slip))
+        rdot, _, f = self.friction_signals.update(state.yaw_rate, 0.0, raw)
+        fx, fz = f[2:6], f[6:10]
+        fy_f, fy_r = axle_lateral_forces(self.v, self.x, self.y, f[0], rdot, f[1], fx, fz)
+        return ((f[10], fy_f, fz[0] + fz[1], fx[0] + fx[1]),
+                (f[11], fy_r, fz[2] + fz[3], fx[2] + fx[3]))
+
+    def _teach_friction(self, front: tuple, rear: tuple) -> bool:
+        """Each axle's (alpha, F_y, F_z, F_x) sample teaches its mu if it is bent."""
         c_f, c_r = self.stiffness.c
         taught = False
-        for axle, alpha, fy, fz, fx, c, std in (
-                (self.front, self.lagged_slip[0], state.fy_front, fzf, fxf, c_f, self.force_std[0]),
-                (self.rear, self.lagged_slip[1], state.fy_rear, fzr, fxr, c_r, self.force_std[1])):
+        for axle, (alpha, fy, fz, fx), c, std in ((self.front, front, c_f, self.force_std[0]),
+                                                  (self.rear, rear, c_r, self.force_std[1])):
             if abs(alpha) >= self.cfg.min_slip_angle and fy * alpha > 0.0:
                 taught = axle.update(math.tan(alpha), fy, fz, fx, c, std) or taught
         return taught

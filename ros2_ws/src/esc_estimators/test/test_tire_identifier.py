@@ -115,8 +115,9 @@ def test_mu_never_below_what_the_forces_prove():
     ident = TireIdentifier(VEHICLE, CFG)
     for k in range(20):           # a hard corner: front axle at 0.8 of its load
         est = ident.update(sample(k, 20.0, 0.06, 0.03, 0.8 * 8800.0, 0.6 * 6000.0))
-    est = ident.update(sample(20, 20.0, 0.3, 0.2, 0.8 * 8800.0, 0.6 * 6000.0))
-    assert est.mu >= CFG.floor_fraction * 0.8 - 1e-9
+    for k in range(20, 30):       # (friction samples are low-passed: a few in a row)
+        est = ident.update(sample(k, 20.0, 0.3, 0.2, 0.8 * 8800.0, 0.6 * 6000.0))
+        assert est.mu >= CFG.floor_fraction * 0.8 - 1e-9
     assert est.mu_clamped
 
 

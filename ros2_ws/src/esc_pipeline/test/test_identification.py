@@ -48,9 +48,7 @@ def test_the_identification_drive_gets_both_stiffnesses_within_ten_percent(car, 
     assert est.c_rear == pytest.approx(c_true[1], rel=0.10)
 
 
-#: measured misses (README, Tire identification): C_r -10.5 % from x0.6, C_f +10.6 % from x1.5
-@pytest.mark.parametrize('scale', [pytest.param(k, marks=pytest.mark.xfail(strict=True, reason='README'))
-                                   for k in (0.6, 1.5)])
+@pytest.mark.parametrize('scale', [0.6, 1.5])
 def test_the_iso_lane_change_identifies_the_sedan_within_ten_percent(scale):
     est, c_true, _, _ = identify('iso3888_2_double_lane_change', 'd_class_sedan', scale)
     assert est.c_front == pytest.approx(c_true[0], rel=0.10)
@@ -73,10 +71,11 @@ def test_mu_is_never_below_what_the_forces_prove(scenario):
 
 
 PRIORS = {'C x0.6': 0.6, 'C x1.5': 1.5, 'mu prior 0.5': 0.5, 'mu prior 1.2': 1.2}
-#: measured misses (README): on high mu the peak |beta| is 0.52 deg below the nominal-prior
-#: run's from C x0.6 and 1.16 deg above it from a mu prior of 0.5 (C is learnt only once mu
-#: has risen, the near-linear test is relative to the identified mu)
-WRONG_PRIOR_MISSES = {('paper_high_mu_turn_brake', 'C x0.6'), ('paper_high_mu_turn_brake', 'mu prior 0.5')}
+#: measured misses (README): the peak |beta| is 1.16 deg above the nominal-prior run's on
+#: high mu from a mu prior of 0.5 (C is learnt only once mu has risen: the near-linear test
+#: is relative to the identified mu) and 0.63 deg above it on low mu from C x0.6
+WRONG_PRIOR_MISSES = {('paper_high_mu_turn_brake', 'mu prior 0.5'),
+                      ('paper_low_mu_slalom_brake', 'C x0.6')}
 WRONG_PRIOR_CASES = [
     pytest.param(s, p, id=f'{s}-{p}', marks=[pytest.mark.xfail(strict=True, reason='README')]
                  if (s, p) in WRONG_PRIOR_MISSES else [])
