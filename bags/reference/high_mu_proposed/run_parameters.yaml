@@ -6,11 +6,11 @@ variant: proposed
 mode: lockstep
 time_scale: 1.0
 ros_domain_id: 42
-git_commit: 860846cf63d66883e7b9ed61e2740869e8e458da
-git_describe: 860846c
+git_commit: 08a2d75675301d537dc43501666c6168ae299fbf
+git_describe: 08a2d75
 nodes:
   recorder:
-    output: /tmp/tmp.9ev7KzJPuE/high_mu_proposed
+    output: /tmp/tmp.CHhOHn1Hex/high_mu_proposed
     strict_parameters: true
   estimator:
     use_sim_time: true
@@ -40,7 +40,7 @@ nodes:
     time_scale: 1.0
     scenario_overrides: ''
     wait_for_controller: true
-    summary_path: /tmp/run_stack_by19zloo/plant_summary.json
+    summary_path: /tmp/run_stack_tny3y9a2/plant_summary.json
     wait_for_subscribers: 3
     strict_parameters: true
 exit_codes:
@@ -57,8 +57,8 @@ plant_summary:
   faults: none
   steps: 401
   sim_time_s: 8.0
-  wall_time_s: 3.123309036000137
-  real_time_factor: 2.5613859876783738
+  wall_time_s: 2.0768011069994827
+  real_time_factor: 3.852078069988236
   published:
     /clock: 401
     esc/sensors: 401
@@ -72,4 +72,4 @@ plant_summary:
   rejected_commands: 0
   safe_state_steps: 0
   invalid_brake_targets: 0
-  sample_publish_ms_mean: 1.6890450572911295
+  sample_publish_ms_mean: 1.0451725760177304
