@@ -73,12 +73,6 @@ class Fields:
             raise ConfigError(f'{self._name(key)}: {value!r} is outside {bound}; choose a value in it')
         return value
 
-    def integer(self, key: str, low: int, high: int, default: Any = ...) -> int:
-        value = self.number(key, low, high, default)
-        if value != int(value):
-            raise ConfigError(f'{self._name(key)}: {value!r} must be a whole number')
-        return int(value)
-
     def text(self, key: str, choices: tuple[str, ...] | None = None, default: Any = ...) -> str:
         value = self.raw(key, default)
         if not isinstance(value, str):

@@ -60,7 +60,6 @@ class SensorNoiseSpec:
     acceleration_offset: float       # m/s^2, largest accelerometer offset
     steering_resolution: float       # rad of steering-wheel angle, quantisation step
     steering_offset: float           # rad of steering-wheel angle, largest offset
-    wheel_teeth: int                 # teeth of a wheel-speed encoder ring
 
 
 def _sensor_noise(f: Fields) -> SensorNoiseSpec:
@@ -71,8 +70,7 @@ def _sensor_noise(f: Fields) -> SensorNoiseSpec:
         acceleration_std=f.number('acceleration_std', high=10.0, **nonneg),
         acceleration_offset=f.number('acceleration_offset', high=10.0, **nonneg),
         steering_resolution=f.number('steering_resolution', high=0.1, **nonneg),
-        steering_offset=f.number('steering_offset', high=1.0, **nonneg),
-        wheel_teeth=f.integer('wheel_teeth', 4, 1000))
+        steering_offset=f.number('steering_offset', high=1.0, **nonneg))
 
 
 def _sensor_limits(f: Fields) -> SensorLimits:

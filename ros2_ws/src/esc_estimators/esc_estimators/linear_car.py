@@ -22,10 +22,12 @@ class LinearCar:
     def __init__(self, vehicle: VehicleParams, period: float) -> None:
         self.v = vehicle
         self.period = period
-        self.state = np.zeros(2)
+        self.state: np.ndarray | None = None
 
     def reset(self) -> None:
-        self.state = np.zeros(2)
+        """Forget the state: the next step starts from the steady state of its steering
+        (a restart mid-corner would otherwise start a step response from zero)."""
+        self.state = None
 
     def matrices(self, c_front: float, c_rear: float, vx: float) -> tuple[np.ndarray, np.ndarray]:
         """x' = A x + B delta for x = [v_y, r]."""
@@ -38,6 +40,11 @@ class LinearCar:
 
     def step(self, delta: float, vx: float, c_front: float, c_rear: float) -> float:
         system, gain = self.matrices(c_front, c_rear, vx)
+        if self.state is None:
+            try:
+                self.state = -np.linalg.solve(system, gain * delta)
+            except np.linalg.LinAlgError:        # at the critical speed of an oversteerer
+                self.state = np.zeros(2)
         self.state = np.linalg.solve(np.eye(2) - self.period * system,
                                      self.state + self.period * gain * delta)
         return float(self.state[1])

@@ -6,7 +6,7 @@ speeds of a free-rolling axle give a yaw rate of their own, r_wheels = (v_right 
 track (the sensor monitor's ``wheel_yaw_rate``, each wheel corrected by its linear-tire
 slip), without the gyro's offset; the car drives straight while |r_wheels| stays below
 ``straight_yaw_rate`` and the corrected a_y and road-wheel angle stay within
-``STRAIGHT_AY`` and ``STRAIGHT_STEER`` (well above the largest offsets). A sample is
+``LEARNING_AY`` and ``LEARNING_STEER`` (well above the largest offsets). A sample is
 learnt from once the car has driven straight for ``settle_s`` before and after it (the
 learning runs ``settle_s`` late, so neither a turn-in nor a turn-out is taken for
 straight). Then r_gyro - r_wheels is the gyro's offset, a_y reads its offset, and the
@@ -28,8 +28,8 @@ from esc_common.vehicle import VehicleParams
 
 #: the learnt offset may reach this multiple of the calibration's largest offset
 OFFSET_MARGIN = 2.0
-STRAIGHT_AY = 0.5        # m/s^2, |a_y - offset| of straight driving
-STRAIGHT_STEER = 0.01    # rad, |road-wheel angle - offset| of straight driving
+LEARNING_AY = 0.5        # m/s^2, |a_y - offset| of straight driving
+LEARNING_STEER = 0.01    # rad, |road-wheel angle - offset| of straight driving
 
 
 @dataclass
@@ -69,8 +69,8 @@ class OffsetLearner:
         names the channels the monitor did not flag. Returns the offsets to subtract."""
         off = self.offsets
         straight = wheel_yaw_rate is not None and vx is not None and vx >= self.min_speed \
-            and abs(wheel_yaw_rate) < self.straight_yaw_rate and abs(ay - off.ay) < STRAIGHT_AY \
-            and abs(steer_angle - off.steer_angle) < STRAIGHT_STEER
+            and abs(wheel_yaw_rate) < self.straight_yaw_rate and abs(ay - off.ay) < LEARNING_AY \
+            and abs(steer_angle - off.steer_angle) < LEARNING_STEER
         targets = {}
         if straight:
             if believed['yaw_rate']:

@@ -4,7 +4,7 @@ From the production sensors it estimates, every 20 ms:
 - v_x: a_x integration (v_x' = a_x + r v_y) corrected towards the speed implied by the
   wheels that are free-rolling (little brake pressure, little drive torque); while every
   wheel is braked, towards the braked wheels still in the linear range (F_x and their
-  share of the axle's F_y within half their grip), each corrected by the slip its force
+  share of the axle's F_y within ``linear_utilisation`` of their grip), each corrected by the slip its force
   implies (kappa = F_x / C_x, C_x scaled with the load); else only the fastest wheel may
   pull the estimate up (a braked wheel is slower than the car), so ESC or driver braking
   cannot drag v_x down.
@@ -63,7 +63,6 @@ BETA_BOUND = math.radians(45.0)   # |beta| beyond this is not a state the estima
 STRAIGHT_AY, STRAIGHT_YAW_RATE = 0.3, 0.01   # m/s^2, rad/s: driving straight, v_y = 0
 LATERAL_INPUTS = BIT['ay'] | BIT['yaw_rate']   # a new fault of these re-initialises v_y
 TRUSTED_WEIGHT = 0.5      # the model observer counts towards convergence only from this weight
-LINEAR_GRIP = 0.5         # a braked wheel is a speed reference while |F_x| < this x mu F_z
 
 
 @dataclass(frozen=True)
@@ -311,11 +310,11 @@ class VehicleStateEstimator:
         free = (s.brake_pressure < cfg.free_wheel_pressure) & torque_free \
             & (np.abs(slip) < cfg.free_wheel_slip) & believed
         # a braked wheel in the linear range (its share of the axle's F_y and its F_x
-        # within half its grip) rolls at v (1 + kappa), kappa = F_x / C_x(F_z)
+        # within linear_utilisation of its grip) rolls at v (1 + kappa), kappa = F_x / C_x(F_z)
         kappa = fx / (self.v.longitudinal_stiffness * np.maximum(fz, 1.0) / self._static_fz)
         axle_fz = np.repeat([fz[0] + fz[1], fz[2] + fz[3]], 2)
         fy = np.repeat(fy_axles, 2) * fz / np.maximum(axle_fz, 1.0)
-        linear = believed & (np.hypot(fx, fy) < LINEAR_GRIP * mu * fz) \
+        linear = believed & (np.hypot(fx, fy) < cfg.linear_utilisation * mu * fz) \
             & (np.abs(slip - kappa) < cfg.free_wheel_slip)
         if np.any(free):
             target = float(np.mean(wheel_vx[free]))

@@ -38,7 +38,8 @@ correlated with the true r', not with the gyro's noise:
 (a small random walk on P per update instead of forgetting). R is ``slip_noise`` plus the
 steering quantisation and the gyro noise in L r / v_x, from the calibration's
 ``sensor_noise``. A sample whose instrument forces stay below what the accelerometer's
-offset and noise can make is straight driving: it teaches b alone.
+offset and noise can make is straight driving: it measures b alone (h = (0, 0, 1); C moves
+only through P's correlation of C with b).
 One sample is one equation in (C_f, C_r): steady cornering, where F_yf / F_yr stays at
 l_r / l_f, pins only the understeer gradient (K = m / L (l_r / C_f - l_f / C_r)); C_f and
 C_r separate only when the force ratio varies (turn-in and turn-out, reversals,
@@ -121,7 +122,7 @@ class IdentifierConfig:
     offset_process_noise: float = spec('random-walk variance of b per update, rad^2', 0.0, 1.0)
     slip_noise: float = spec('variance of lag(delta - L r / v_x) about the model, rad^2',
                              1e-12, 1.0)
-    min_information: float = spec("a sample teaches C only if h' P h / R reaches this", 0.0, 1e6)
+    min_information: float = spec("a sample teaches C only if zeta' P zeta / R reaches this", 0.0, 1e6)
     noise_significance: float = spec('sigma of its noise a force must exceed to count: a '
                                      'shortfall from the linear tire as bent, an instrument force '
                                      'as cornering (else only the offset b is learnt)', 0.0, 10.0)
@@ -189,10 +190,10 @@ class StiffnessIdentifier:
         taught. ``s``: the axle slips s_f, s_r of the measured forces; ``s_instrument``: the
         same from the instrument forces; ``noise``: variance of z about the model;
         ``offset_only``: the forces are within their noise (straight driving), the sample
-        teaches b alone."""
+        measures b alone."""
         cfg = self.cfg
         self.taught[:] = False
-        if offset_only:
+        if offset_only:             # a measurement of b (it refines C only through P's correlations)
             h = zeta = np.array([0.0, 0.0, 1.0])
         else:
             h = np.array([s[0] / self.prior[0], -s[1] / self.prior[1], 1.0])
@@ -337,7 +338,8 @@ class TireIdentifier:
         gyro = vehicle.sensor_noise.yaw_rate_std
         self.matched = MatchedSignals(config.period, config.regression_cutoff_hz)
         self.linear_car = LinearCar(vehicle, config.period)
-        self.rdot_std, self.level_std = (gyro * g for g in self.matched.noise_gains())
+        regression_level = self.matched.noise_gains()[1]
+        self.level_std = gyro * regression_level      # rad/s: the gyro's noise after the (I2) filter
         self.spoilt_share = 0.0      # low-passed (as (I2)) indicator of samples where (I2) fails
         # friction samples: forces and slip angles through one filter, as the state's r'
         self.friction_signals = MatchedSignals(config.period, config.filter_cutoff_hz)
@@ -352,9 +354,9 @@ class TireIdentifier:
         # the instrument's axle forces of (I2) come from m a_y alone (its r' has no gyro
         # noise): below what the accelerometer's offset and noise (low-passed) can make,
         # within noise_significance sigma, a sample is straight driving
-        level = self.matched.noise_gains()[1]
-        spec = vehicle.sensor_noise
-        straight_ay = spec.acceleration_offset + config.noise_significance * spec.acceleration_std * level
+        noise_spec = vehicle.sensor_noise
+        straight_ay = noise_spec.acceleration_offset \
+            + config.noise_significance * noise_spec.acceleration_std * regression_level
         self.straight_force = tuple(vehicle.mass * straight_ay * arm / vehicle.wheelbase
                                     for arm in (vehicle.lr, vehicle.lf))
         self.lagged_slip = np.zeros(2)       # front, rear slip angle of the state, lagged
@@ -390,6 +392,7 @@ class TireIdentifier:
         for axle, old in ((self.front, front), (self.rear, rear)):
             axle.theta = min(axle.theta, old)     # the weights of the fusion stay: mu cannot rise
         self.snapshots = deque([self.snapshots[0]], maxlen=self.snapshots.maxlen)
+        self.linear_car.reset()               # it ran on the C being forgotten
         self.utilisation.clear()
         self.proven.clear()
 
@@ -425,8 +428,10 @@ class TireIdentifier:
                 0.5 * (state.slip_angle[2] + state.slip_angle[3])]) - self.lagged_slip)
             z, matched, instrument = self._matched(state, lag)
             friction = self._friction_sample(state)
+            unbent = self._on_linear_part(state)
+            self.spoilt_share += self.matched.alpha * ((0.0 if unbent else 1.0) - self.spoilt_share)
             if trusted and state.vx >= cfg.min_speed and self.warm >= WARM_UP_STEPS:
-                c_taught = self._teach_stiffness(state, z, matched, instrument)
+                c_taught = unbent and self._teach_stiffness(state, z, matched, instrument)
                 mu_taught = self._teach_friction(*friction)
         else:
             self.matched.reset()
@@ -477,9 +482,7 @@ class TireIdentifier:
         tops = [brush_tire.available_lateral(mu, fz, fx) for fz, fx in ((fzf, fxf), (fzr, fxr))]
         utilisation = max(abs(fy) / top if top > 0.0 else math.inf
                           for fy, top in zip((fy_f, fy_r), tops, strict=True))
-        unbent = self._on_linear_part(state)
-        self.spoilt_share += self.matched.alpha * ((0.0 if unbent else 1.0) - self.spoilt_share)
-        if not unbent or utilisation > self.cfg.linear_utilisation or self.spoilt_share > self.cfg.bent_share:
+        if utilisation > self.cfg.linear_utilisation or self.spoilt_share > self.cfg.bent_share:
             return False
         noise = self.cfg.slip_noise + self.steer_std ** 2 \
             + (self.v.wheelbase * self.level_std / state.vx) ** 2
@@ -493,7 +496,9 @@ class TireIdentifier:
     def _on_linear_part(self, state: StateEstimate) -> bool:
         """No axle's state looks bent: |F_y| / (C |tan alpha|) >= linear_ratio wherever
         |alpha| >= min_slip_angle (a veto only: on a road whose mu is still unknown the
-        utilisation test alone passes a tire near its top)."""
+        utilisation test alone passes a tire near its top). The state's own forces and
+        lagged slips, not the friction sample's: taking those (3 Hz, 50 ms later) left the
+        ISO lane change's C_r 17 % low and the brush-model test's C 10-40 % off."""
         cfg = self.cfg
         for alpha, fy, c in zip(self.lagged_slip, (state.fy_front, state.fy_rear),
                                 self.stiffness.c, strict=True):

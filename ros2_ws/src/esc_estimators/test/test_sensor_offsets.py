@@ -20,17 +20,34 @@ def test_straight_driving_teaches_all_three_offsets():
     assert (off.yaw_rate, off.ay, off.steer_angle) == pytest.approx((0.008, 0.09, 0.002), rel=1e-3)
 
 
-def test_nothing_is_learnt_in_a_turn_without_a_wheel_reference_or_from_a_flagged_channel():
+@pytest.mark.parametrize(('why', 'sample'), [
+    ('cornering', (0.3, 0.29, 4.0, 0.03, 20.0)),
+    ('no free-rolling axle', (0.008, None, 0.09, 0.002, 20.0)),
+    ('below min_speed', (0.008, 0.0, 0.09, 0.002, 1.0)),
+    ('steering far from straight', (0.008, 0.0, 0.09, 0.05, 20.0)),
+    ('a_y far from straight', (0.008, 0.0, 1.0, 0.002, 20.0))])
+def test_nothing_is_learnt_without_straight_driving(why, sample):
     learn = learner()
     for _ in range(100):
-        learn.update(0.3, 0.29, 4.0, 0.03, 20.0, GOOD)        # cornering
-        learn.update(0.008, None, 0.09, 0.002, 20.0, GOOD)    # no free-rolling axle
-        learn.update(0.008, 0.0, 0.09, 0.002, 1.0, GOOD)      # below min_speed
-    assert (learn.offsets.yaw_rate, learn.offsets.ay, learn.offsets.steer_angle) == (0.0, 0.0, 0.0)
-    flagged = {**GOOD, 'yaw_rate': False}
+        learn.update(*sample, GOOD)
+    assert (learn.offsets.yaw_rate, learn.offsets.ay, learn.offsets.steer_angle) == (0.0, 0.0, 0.0), why
+
+
+def test_a_flagged_channel_teaches_nothing_and_a_turn_in_is_not_straight():
+    learn = learner()
     for _ in range(100):
-        learn.update(0.008, 0.0, 0.09, 0.002, 20.0, flagged)
+        learn.update(0.008, 0.0, 0.09, 0.002, 20.0, {**GOOD, 'yaw_rate': False})
     assert learn.offsets.yaw_rate == 0.0 and learn.offsets.ay > 0.08
+    turn_in = learner()     # 4 s straight, a turn-in that still passes for straight, a corner
+    for _ in range(200):
+        turn_in.update(0.008, 0.0, 0.09, 0.002, 20.0, GOOD)
+    learnt = turn_in.offsets.ay
+    for k in range(40):
+        beginning = k < 8   # r below 0.01, a_y 0.45 (< 0.5): straight by the sample's own test
+        turn_in.update(0.008, 0.005 if beginning else 0.2, 0.45 if beginning else 3.0,
+                       0.002 if beginning else 0.03, 20.0, GOOD)
+    assert learnt == pytest.approx(0.09, rel=1e-3)
+    assert turn_in.offsets.ay < learnt + 0.01   # the turn-in's a_y was not taken for an offset
 
 
 def test_offsets_are_bounded_by_twice_the_calibrations_largest():

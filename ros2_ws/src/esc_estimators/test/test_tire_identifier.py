@@ -77,6 +77,7 @@ def test_converges_on_brush_data(mu):
         rel = 0.07 if mu >= 1.0 else 0.05
         assert est.c_front == pytest.approx(125000.0, rel=rel)
         assert est.c_rear == pytest.approx(95000.0, rel=rel)
+        # measured 0.66 / 0.36 on 0.6 (the rear learns least: its linear range is short)
         assert est.excitation_front > 0.5 and est.excitation_rear > 0.3
 
 

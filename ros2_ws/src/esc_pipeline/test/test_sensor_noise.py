@@ -16,6 +16,22 @@ CARS = ('d_class_sedan', 'mid_size_suv')
 SIGNS = (1.0, -1.0)
 
 
+@pytest.mark.parametrize('car', CARS)
+def test_the_plants_production_set_is_what_the_calibration_is_designed_for(car):
+    """The plant's default production sensors (esc_plant_sim) and the ESC calibration's
+    sensor_noise (esc.yaml) describe the same sensors: a drift between them would size the
+    ESC's thresholds for sensors it is not tested with."""
+    spec = load_vehicle(car).sensor_noise
+    for sign in SIGNS:
+        p = production_noise(sign)
+        assert p.std['yaw_rate'] == pytest.approx(spec.yaw_rate_std, rel=0.01)
+        assert abs(p.bias['yaw_rate']) == pytest.approx(spec.yaw_rate_offset, rel=0.01)
+        assert p.std['ay'] == p.std['ax'] == pytest.approx(spec.acceleration_std)
+        assert abs(p.bias['ay']) == pytest.approx(spec.acceleration_offset)
+        assert p.resolution['steering_wheel_angle'] == pytest.approx(spec.steering_resolution, rel=0.03)
+        assert abs(p.bias['steering_wheel_angle']) == pytest.approx(spec.steering_offset, rel=0.01)
+
+
 def noisy(scenario: str, car: str, sign: float, **kwargs):
     return run_closed_loop(scenario, 'proposed', car, noise=production_noise(sign, seed=7), **kwargs)
 

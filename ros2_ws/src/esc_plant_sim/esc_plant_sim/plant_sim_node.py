@@ -146,6 +146,10 @@ class PlantSimNode(Node):
                         'wheel speeds from the tooth edges of a ring of this many teeth (0: ideal)',
                         0, 1000)
         if profile:
+            if any(any(v) for v in (std, bias, resolution)) or teeth:
+                raise ValueError(f'parameter noise_profile: {profile!r} replaces noise_std, '
+                                 'noise_bias, noise_resolution and encoder_teeth; leave those '
+                                 'at their zero defaults or set noise_profile to empty')
             return noise_profile(profile, seed)
         for name, values in (('noise_std', std), ('noise_bias', bias),
                              ('noise_resolution', resolution)):

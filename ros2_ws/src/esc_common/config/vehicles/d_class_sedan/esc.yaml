@@ -65,7 +65,6 @@ sensor_noise:
   acceleration_offset: 0.1           # m/s^2 [est]
   steering_resolution: 0.0017        # rad (0.1 deg) steering-wheel angle sensor step [est]
   steering_offset: 0.035             # rad (2 deg) steering-wheel angle offset [est]
-  wheel_teeth: 48                    # teeth of the wheel-speed encoder ring [est]
 tire_priors:
   # What the ESC calibration knows about the car: priors of the tire identifier and the
   # reference model's linear car. Round calibration values, not the plant's tire data.
