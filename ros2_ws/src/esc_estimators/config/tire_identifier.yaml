@@ -12,7 +12,8 @@ tire_identifier:
     offset_variance: 1.0e-5       # rad^2: +-0.003 rad of delta - L r / v_x offset (sensor offsets)
     stiffness_process_noise: 1.0e-6
     offset_process_noise: 1.0e-9
-    slip_noise: 1.0e-6            # rad^2: 0.001 rad 1 sigma (steering resolution, gyro noise at speed)
+    slip_noise: 1.0e-6            # rad^2: 0.001 rad 1 sigma of model error (the sensors' own
+                                  # noise is added from the calibration's sensor_noise)
     min_information: 0.01         # a sample must explain 1 % of R to teach
     noise_significance: 3.0       # a bent sample falls short of the linear tire by 3 sigma of force noise
 

@@ -129,11 +129,11 @@ def test_a_channel_flagged_late_rolls_the_learning_back():
     ident = TireIdentifier(VEHICLE, replace(CFG, rollback_s=0.3))
     slips = [(a, 0.8 * a if k % 100 < 50 else 0.5 * a) for k, (a, _) in enumerate(sine_slips(200))]
     before = drive(ident, slips, 125000.0, 95000.0, 1.0)      # steps 0..199
-    for k in range(200, 220):            # corrupt: the yaw rate reads 0 in a steady corner
+    # corrupt: the yaw rate reads 0 in a steady corner on the linear tire (F = C alpha: the
+    # samples must pass the bent veto to teach C; at 3000 N the front reads as bent)
+    for k in range(200, 220):
         ident.update(sample(k, 20.0, 0.03, 0.02, 3750.0, 1900.0, steer=0.03, yaw_rate=0.0))
-    taught = ident.last
-    assert (taught.c_front, taught.slip_offset) != pytest.approx((before.c_front, before.slip_offset),
-                                                                 rel=1e-3)
+    assert ident.last.c_front != pytest.approx(before.c_front, rel=0.01)
     flagged = replace(sample(220, 20.0, 0.03, 0.02, 3000.0, 2000.0, status=StateStatus.DEGRADED),
                       sensor_faults=BIT['yaw_rate'], sensor_faults_cross_check=BIT['yaw_rate'],
                       degraded_causes=Degraded.SENSOR)

@@ -41,8 +41,8 @@ def test_proposed_prevents_the_high_mu_spin_out():
 
 def test_proposed_beats_the_conventional_mpc_on_high_mu():
     """Same N, t_p, R and yaw-rate weight (Table I, 10^8): a lower peak |beta| than the
-    conventional MPC's with no more integral |M_z| (paper Sec. VII-A; 12 % lower with 37 %
-    less moment since the tires are identified without v_y, README). Over a sweep of the
+    conventional MPC's with no more integral |M_z| (paper Sec. VII-A; measured 42 % lower
+    with 21 % less moment, README). Over a sweep of the
     conventional's weights, every run that spends no more integral |M_z| than the
     proposed ESC has a higher peak |beta|."""
     proposed = metrics(HIGH, 'proposed')
@@ -78,10 +78,10 @@ def test_proposed_acts_earlier_than_the_conventional():
     assert first_moment_s(HIGH, 'proposed') < first_moment_s(HIGH, 'conventional')
 
 
-def test_low_mu_tracking_at_the_same_moment():
+def test_low_mu_tracking_with_no_more_moment():
     """Sec. VII-B: the proposed ESC tracks r_d better than the conventional one, and keeps
-    beta near beta_d, at no more moment (measured with the noise-robust identifier: 872
-    vs 1467 N m peak, 1523 vs 1940 N m s integral)."""
+    beta near beta_d, at no more moment (measured: 1100 vs 1250 N m peak, 1460 vs 1700
+    N m s integral)."""
     proposed, conventional = metrics(LOW, 'proposed'), metrics(LOW, 'conventional')
     assert proposed['rms_yaw_rate_error'] < conventional['rms_yaw_rate_error']
     assert proposed['peak_abs_mz'] <= 1.05 * conventional['peak_abs_mz']
@@ -92,9 +92,11 @@ def test_low_mu_tracking_at_the_same_moment():
         beta = run.series(lambda o: o.state.beta)
         beta_d = run.series(lambda o: o.command.beta_desired)
         return np.sqrt(np.mean((beta - beta_d) ** 2))
-    # both keep beta near beta_d, neither nearer than the other by much (RMS beta - beta_d
-    # 1.13 vs 1.08 deg with the 3 Hz r' and the IV identifier; 0.85 vs 0.74 before)
-    assert max(beta_tracking('proposed'), beta_tracking('conventional')) < math.radians(1.25)
+    # the proposed keeps beta nearer beta_d (RMS beta - beta_d measured 0.61 vs 1.05 deg;
+    # 0.85 vs 0.74 at 33e112d)
+    proposed_tracking = beta_tracking('proposed')
+    assert proposed_tracking < beta_tracking('conventional')
+    assert proposed_tracking < math.radians(1.0)
     assert proposed['peak_abs_beta_deg'] < 6.0                       # no excessive side slip
 
 
