@@ -1,6 +1,7 @@
 """No false alarms: in fault-free driving the sensor monitor flags nothing and the state
 is never DEGRADED or passive, for every shipped scenario and both cars, with and without
-production-grade sensor noise (offline closed loop, the bus's cores)."""
+production-grade sensor noise (Gaussian on every channel, and the production set with its
+offsets, quantisation and tooth-edge wheel speeds; offline closed loop, the bus's cores)."""
 import math
 from pathlib import Path
 
@@ -11,7 +12,7 @@ from esc_common.metrics import SPIN_OUT_BETA
 from esc_common.signals import StateStatus
 from esc_pipeline.pipeline import EscPipeline
 from esc_plant_sim.offline import make_plant, run
-from esc_plant_sim.sensors import SensorNoise
+from esc_plant_sim.sensors import SensorNoise, noise_profile
 
 SCENARIOS = sorted(p.stem for p in (Path(__file__).resolve().parents[2] / 'esc_plant_sim'
                                     / 'scenarios').glob('*.yaml'))
@@ -25,10 +26,19 @@ NOISE = {'steering_wheel_angle': 0.002, 'wheel_speed': 0.05, 'engine_torque': 2.
 #: monitor existed); it is checked up to the spin-out only
 SPINS = {'split_mu_straight_brake'}
 NOISY_IN_CI = {'paper_high_mu_turn_brake', 'paper_low_mu_slalom_brake', 'mu_step_turn'}
+#: the production sensor set the ESC is designed for (offsets of both signs), in CI on one scenario
+PRODUCTION_IN_CI = {'moderate_lane_change'}
+NOISES = ('clean', 'noisy', 'production_plus', 'production_minus')
 
 
-def flagged_steps(scenario: str, vehicle: str, noisy: bool) -> list[tuple[float, str]]:
-    plant = make_plant(scenario, vehicle, noise=SensorNoise(NOISE, {}, 7) if noisy else None)
+def sensor_noise(kind: str):
+    if kind == 'clean':
+        return None
+    return SensorNoise(NOISE, {}, 7) if kind == 'noisy' else noise_profile(kind, 7)
+
+
+def flagged_steps(scenario: str, vehicle: str, noise: str) -> list[tuple[float, str]]:
+    plant = make_plant(scenario, vehicle, noise=sensor_noise(noise))
     pipeline = EscPipeline.from_config(vehicle, 'proposed')
     bad: list[tuple[float, str]] = []
 
@@ -45,11 +55,15 @@ def flagged_steps(scenario: str, vehicle: str, noisy: bool) -> list[tuple[float,
     return bad
 
 
-CASES = [pytest.param(s, v, noisy, id=f'{s}-{v}-{"noisy" if noisy else "clean"}',
-                      marks=() if not noisy or s in NOISY_IN_CI else pytest.mark.slow)
-         for s in SCENARIOS for v in VEHICLES for noisy in (False, True)]
+def in_ci(scenario: str, noise: str) -> bool:
+    return noise == 'clean' or (noise == 'noisy' and scenario in NOISY_IN_CI) \
+        or (noise.startswith('production') and scenario in PRODUCTION_IN_CI)
 
 
-@pytest.mark.parametrize(('scenario', 'vehicle', 'noisy'), CASES)
-def test_fault_free_driving_flags_nothing(scenario, vehicle, noisy):
-    assert flagged_steps(scenario, vehicle, noisy) == []
+CASES = [pytest.param(s, v, n, id=f'{s}-{v}-{n}', marks=() if in_ci(s, n) else pytest.mark.slow)
+         for s in SCENARIOS for v in VEHICLES for n in NOISES]
+
+
+@pytest.mark.parametrize(('scenario', 'vehicle', 'noise'), CASES)
+def test_fault_free_driving_flags_nothing(scenario, vehicle, noise):
+    assert flagged_steps(scenario, vehicle, noise) == []

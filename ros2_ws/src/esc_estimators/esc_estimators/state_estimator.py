@@ -37,7 +37,9 @@ observer has been trusted for ``convergence_s`` (the sum of its weight x dt over
 steps where its weight is at least 0.5, i.e. the axle is at most 2/3 of the way from
 linear to saturated: at the limit the tire model cannot vouch for v_y, so a restart
 there stays DEGRADED until the car is back in near-linear driving); a start while
-driving straight (|a_y| < 0.3 m/s^2, |r| < 0.01 rad/s) knows v_y = 0 and is OK at once.
+driving straight (|a_y| < 0.3 m/s^2, |r| < 0.01 rad/s, or within the sensors' offset + 3
+sigma if that is larger: 0.024 rad/s for the 0.3 deg/s gyro with its 0.5 deg/s offset)
+knows v_y = 0 and is OK at once.
 """
 from dataclasses import dataclass
 import math
@@ -61,6 +63,7 @@ from esc_estimators.sensor_offsets import OffsetLearner
 V_MIN = 0.5   # m/s, smallest speed used as a slip denominator
 BETA_BOUND = math.radians(45.0)   # |beta| beyond this is not a state the estimator keeps
 STRAIGHT_AY, STRAIGHT_YAW_RATE = 0.3, 0.01   # m/s^2, rad/s: driving straight, v_y = 0
+NOISE_SIGMAS = 3.0        # a sensor reading within offset + 3 sigma of zero may be zero
 LATERAL_INPUTS = BIT['ay'] | BIT['yaw_rate']   # a new fault of these re-initialises v_y
 TRUSTED_WEIGHT = 0.5      # the model observer counts towards convergence only from this weight
 
@@ -111,6 +114,13 @@ class VehicleStateEstimator:
                            for _ in range(4)]
         self._beta_rate = FilteredDerivative(config.period, config.derivative_cutoff_hz)
         self.monitor = SensorMonitor(vehicle, config)
+        # a start counts as straight ahead while a_y and r read no more than the car's
+        # straight-line values or, if larger, what the sensors' offsets and noise can make
+        noise = vehicle.sensor_noise
+        self._straight_ay = max(STRAIGHT_AY, noise.acceleration_offset
+                                + NOISE_SIGMAS * noise.acceleration_std)
+        self._straight_r = max(STRAIGHT_YAW_RATE, noise.yaw_rate_offset
+                               + NOISE_SIGMAS * noise.yaw_rate_std)
         self.offsets = OffsetLearner(vehicle, config.period, config.offset_time_constant_s,
                                      config.min_speed, STRAIGHT_YAW_RATE, config.offset_settle_s)
         self._vx_max = vehicle.sensor_limits.wheel_speed_max * vehicle.wheel_radius
@@ -222,7 +232,7 @@ class VehicleStateEstimator:
             if weight > 0.0:
                 self.vy = vy_model       # (else it keeps its value: 0 after a reset)
             self._init_vy = False
-            if abs(ay) < STRAIGHT_AY and abs(r) < STRAIGHT_YAW_RATE:
+            if abs(ay) < self._straight_ay and abs(r) < self._straight_r:
                 self.vy, self._trust = 0.0, cfg.convergence_s    # straight ahead: v_y = 0 is known
         vy_pred = self.vy + dt * (ay - r * vx)
         gain = min(cfg.lateral_gain * dt * weight, 1.0)
