@@ -100,6 +100,13 @@ def linearize_axle(alpha_axle: float, alphas, kappas, fzs, c_x: float, c_alpha_t
     return Linearization(slope, force - slope * alpha_axle, force)
 
 
+def linear_slip_ratio(fx, c_x: float, fz, fz_static):
+    """Slip ratio of a tire in its linear range, kappa = F_x / C_x(F_z), with the brush
+    model's C_x growing in proportion to the load (``c_x`` at ``fz_static``); numpy-aware."""
+    import numpy as np
+    return fx / (c_x * np.maximum(fz, 1.0) / fz_static)
+
+
 def available_lateral(mu: float, fz: float, fx: float) -> float:
     """Friction ellipse: lateral force left when F_x is used, sqrt((mu F_z)^2 - F_x^2)."""
     rest = (mu * fz) ** 2 - fx * fx

@@ -60,6 +60,7 @@ import math
 
 import numpy as np
 
+from esc_common import brush_tire
 from esc_common.config import spec
 from esc_common.signals import BIT, SCALARS, SIGNALS, SensorSample
 from esc_common.vehicle import GRAVITY, VehicleParams
@@ -320,10 +321,9 @@ class SensorMonitor:
         wheels are in the linear range (|T| / R < mu F_z / 2) and within FREE_TORQUE_SLIP of
         rolling (for a check), or BRAKED_SLIP (``braked``: for a substitute)."""
         v, rw = self.v, self.v.wheel_radius
-        # C_x grows with the load (brush model): scale the file's value by F_z / static F_z
-        load = np.maximum(self._fz, 1.0) / self._static_fz
         torque = self._wheel_torques(values, signed=True)
-        kappa = torque / (v.longitudinal_stiffness * rw * load)
+        kappa = brush_tire.linear_slip_ratio(torque / rw, v.longitudinal_stiffness, self._fz,
+                                             self._static_fz)
         linear = np.abs(torque) / rw < 0.5 * self._mu * np.maximum(self._fz, 0.0)
         limit = BRAKED_SLIP if braked else FREE_TORQUE_SLIP
         axles = sorted(((2, 3, v.track_rear), (0, 1, v.track_front)),

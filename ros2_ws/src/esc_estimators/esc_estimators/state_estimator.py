@@ -321,7 +321,7 @@ class VehicleStateEstimator:
             & (np.abs(slip) < cfg.free_wheel_slip) & believed
         # a braked wheel in the linear range (its share of the axle's F_y and its F_x
         # within linear_utilisation of its grip) rolls at v (1 + kappa), kappa = F_x / C_x(F_z)
-        kappa = fx / (self.v.longitudinal_stiffness * np.maximum(fz, 1.0) / self._static_fz)
+        kappa = brush_tire.linear_slip_ratio(fx, self.v.longitudinal_stiffness, fz, self._static_fz)
         axle_fz = np.repeat([fz[0] + fz[1], fz[2] + fz[3]], 2)
         fy = np.repeat(fy_axles, 2) * fz / np.maximum(axle_fz, 1.0)
         linear = believed & (np.hypot(fx, fy) < cfg.linear_utilisation * mu * fz) \

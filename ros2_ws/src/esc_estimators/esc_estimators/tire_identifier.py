@@ -113,7 +113,6 @@ class IdentifierConfig:
                                    0.5, 50.0)
     regression_cutoff_hz: float = spec("low-pass cut-off of r' and of every signal of (I2), Hz",
                                        0.1, 50.0)
-
     stiffness_variance: float = spec('initial variance of C_prior / C (1 = the prior may be off '
                                      'by its own size)', 1e-6, 10.0)
     offset_variance: float = spec('initial variance of the slip-angle offset b, rad^2', 0.0, 1.0)
@@ -289,26 +288,21 @@ class MatchedSignals:
 
     def __init__(self, period: float, cutoff_hz: float) -> None:
         self.rdot = FilteredDerivative(period, cutoff_hz)
-        self.instrument_rdot = FilteredDerivative(period, cutoff_hz)
         self.alpha = self.rdot.alpha
         self.previous: np.ndarray | None = None
         self.value: np.ndarray | None = None
 
-    def update(self, yaw_rate: float, instrument_yaw_rate: float,
-               signals: np.ndarray) -> tuple[float, float, np.ndarray]:
-        """r', the instrument's r' and the other signals, all equally late."""
+    def update(self, yaw_rate: float, signals: np.ndarray) -> tuple[float, np.ndarray]:
         rdot = self.rdot.update(yaw_rate)
-        instrument_rdot = self.instrument_rdot.update(instrument_yaw_rate)
         if self.previous is None or self.value is None:
             self.value = signals.copy()
         else:
             self.value += self.alpha * (0.5 * (signals + self.previous) - self.value)
         self.previous = signals.copy()
-        return rdot, instrument_rdot, self.value
+        return rdot, self.value
 
     def reset(self) -> None:
         self.rdot.reset()
-        self.instrument_rdot.reset()
         self.previous = None
 
     def noise_gains(self) -> tuple[float, float]:
@@ -338,6 +332,8 @@ class TireIdentifier:
         gyro = vehicle.sensor_noise.yaw_rate_std
         self.matched = MatchedSignals(config.period, config.regression_cutoff_hz)
         self.linear_car = LinearCar(vehicle, config.period)
+        # the instrument's r': the linear car's r differenced and low-passed as the gyro's
+        self.instrument_rdot = FilteredDerivative(config.period, config.regression_cutoff_hz)
         regression_level = self.matched.noise_gains()[1]
         self.level_std = gyro * regression_level      # rad/s: the gyro's noise after the (I2) filter
         self.spoilt_share = 0.0      # low-passed (as (I2)) indicator of samples where (I2) fails
@@ -435,6 +431,7 @@ class TireIdentifier:
                 mu_taught = self._teach_friction(*friction)
         else:
             self.matched.reset()
+            self.instrument_rdot.reset()
             self.friction_signals.reset()
             self.linear_car.reset()
             self.warm, self.spoilt_share = 0, 0.0
@@ -460,8 +457,9 @@ class TireIdentifier:
         raw = np.concatenate(([state.ay, state.steer_angle,
                                state.steer_angle - v.wheelbase * state.yaw_rate / state.vx],
                               state.fx, state.fz))
-        model_r = self.linear_car.step(state.steer_angle, state.vx, *self.stiffness.c)
-        rdot, model_rdot, f = self.matched.update(state.yaw_rate, model_r, raw)
+        model_rdot = self.instrument_rdot.update(
+            self.linear_car.step(state.steer_angle, state.vx, *self.stiffness.c))
+        rdot, f = self.matched.update(state.yaw_rate, raw)
         self.lagged_z += lag * (f[2] - self.lagged_z)
         fx, fz = f[3:7], f[7:11]
         loads = (fz[0] + fz[1], fz[2] + fz[3], fx[0] + fx[1], fx[2] + fx[3])
@@ -511,7 +509,7 @@ class TireIdentifier:
         the state's r' filter (the state's own forces mix an instantaneous m a_y with a late
         I_z r': at a fast turn-in they lag the slips and read as a bent curve)."""
         raw = np.concatenate(([state.ay, state.steer_angle], state.fx, state.fz, self.lagged_slip))
-        rdot, _, f = self.friction_signals.update(state.yaw_rate, 0.0, raw)
+        rdot, f = self.friction_signals.update(state.yaw_rate, raw)
         fx, fz = f[2:6], f[6:10]
         fy_f, fy_r = axle_lateral_forces(self.v, self.x, self.y, f[0], rdot, f[1], fx, fz)
         return ((f[10], fy_f, fz[0] + fz[1], fx[0] + fx[1]),
