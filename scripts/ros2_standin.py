@@ -1,5 +1,5 @@
-"""Implementation of the `ros2` stand-in: `run`, `pkg prefix`, `pkg executables`, and
-`param list/get/set/describe` through the nodes' parameter services."""
+"""Implementation of the `ros2` stand-in: `run`, `pkg prefix`, `pkg executables`,
+`param list/get/set/describe` through the nodes' parameter services, and `service call`."""
 import os
 from pathlib import Path
 import sys
@@ -13,7 +13,8 @@ USAGE = """usage: ros2 run <package> <executable> [args ...] [--ros-args ...]
        ros2 param get <node> <name>
        ros2 param set <node> <name> <value>
        ros2 param describe <node> <name>
-       (param: --timeout S waits S seconds for the node, default 5)
+       ros2 service call <service> <pkg/srv/Type> [<request as YAML>]
+       (param, service: --timeout S waits S seconds for the node, default 5)
 (stand-in for ros2cli; install a real ROS 2 to get the full command line)"""
 
 
@@ -75,8 +76,8 @@ class ParamError(Exception):
         self.code = code
 
 
-def param_args(argv: list[str]) -> tuple[str, str, list[str], float]:
-    """(verb, fully qualified node name, the rest, timeout) of `ros2 param ...`."""
+def timeout_arg(argv: list[str]) -> tuple[list[str], float]:
+    """``argv`` without ``--timeout S``, and S (default 5 s)."""
     timeout = 5.0
     if '--timeout' in argv:
         at = argv.index('--timeout')
@@ -85,6 +86,12 @@ def param_args(argv: list[str]) -> tuple[str, str, list[str], float]:
         except (IndexError, ValueError):
             raise ParamError('--timeout needs a number of seconds', 2) from None
         argv = argv[:at] + argv[at + 2:]
+    return argv, timeout
+
+
+def param_args(argv: list[str]) -> tuple[str, str, list[str], float]:
+    """(verb, fully qualified node name, the rest, timeout) of `ros2 param ...`."""
+    argv, timeout = timeout_arg(argv)
     if not argv or argv[0] not in PARAM_VERBS or len(argv) != PARAM_VERBS[argv[0]] + 2:
         raise ParamError(f'usage: ros2 param {{{"|".join(PARAM_VERBS)}}} <node> [name] [value]; '
                          'see ros2 --help', 2)
@@ -113,14 +120,21 @@ class ParameterClient:
 
     def call(self, service: str, srv_type, request):
         """The response of ``<node>/<service>``; ParamError if the node or the answer is missing."""
-        client = self.node.create_client(srv_type, f'{self.target}/{service}')
+        return self.call_service(f'{self.target}/{service}', srv_type, request,
+                                 f'node {self.target} not found')
+
+    def call_service(self, name: str, srv_type, request, absent: str = '', timeout: float = 0.0):
+        """The response of service ``name``; ParamError if it or the answer is missing
+        (``absent`` says what that means; the answer may take ``timeout``, default the
+        client's timeout)."""
+        client = self.node.create_client(srv_type, name)
         if not client.wait_for_service(timeout_sec=self.timeout):
-            raise ParamError(f'node {self.target} not found (no {self.target}/{service} service '
-                             f'within {self.timeout:g} s); check the node name and ROS_DOMAIN_ID')
+            raise ParamError(f'{absent or "service not found"} (no {name} service within '
+                             f'{self.timeout:g} s); check the name and ROS_DOMAIN_ID')
         future = client.call_async(request)
-        self.executor.spin_until_future_complete(future, timeout_sec=self.timeout)
+        self.executor.spin_until_future_complete(future, timeout_sec=timeout or self.timeout)
         if not future.done() or future.result() is None:
-            raise ParamError(f'{self.target}/{service}: no answer within {self.timeout:g} s')
+            raise ParamError(f'{name}: no answer within {timeout or self.timeout:g} s')
         return future.result()
 
     def names(self) -> list[str]:
@@ -228,6 +242,67 @@ def param(argv: list[str]) -> int:
     return 0
 
 
+# ---- ros2 service call ---------------------------------------------------------------
+def service_type(name: str):
+    """The class of ``pkg/srv/Type``; ParamError naming it if it is not installed."""
+    import importlib
+    parts = name.split('/')
+    if len(parts) != 3 or parts[1] != 'srv':
+        raise ParamError(f'{name!r} is not a service type; write <package>/srv/<Type>', 2)
+    try:
+        return getattr(importlib.import_module(f'{parts[0]}.srv'), parts[2])
+    except (ImportError, AttributeError):
+        raise ParamError(f'service type {name} is not installed; source the workspace', 2) from None
+
+
+def filled(request, text: str):
+    """``request`` with the fields of the YAML mapping ``text`` set (names checked)."""
+    import yaml
+    try:
+        values = yaml.safe_load(text) if text.strip() else {}
+    except yaml.YAMLError as err:
+        raise ParamError(f'the request is not valid YAML ({getattr(err, "problem", err)}); '
+                         "write it as a mapping, e.g. '{run_id: 2, scenario: moderate_lane_change}'", 2) \
+            from None
+    if not isinstance(values, dict):
+        raise ParamError(f'the request {text!r} is not a YAML mapping of field names to values', 2)
+    fields = request.get_fields_and_field_types()
+    for key, value in values.items():
+        if key not in fields:
+            raise ParamError(f'{type(request).__name__} has no field {key!r}; fields: '
+                             f'{", ".join(fields)}', 2)
+        try:
+            setattr(request, key, value)
+        except (AssertionError, TypeError, ValueError):
+            raise ParamError(f'field {key}: {value!r} is not a {fields[key]}', 2) from None
+    return request
+
+
+def service(argv: list[str]) -> int:
+    """`ros2 service call <service> <type> [yaml]`, printed as ros2cli does; exit 1 with
+    one line when the service or its answer is missing, 2 for a malformed command."""
+    try:
+        argv, timeout = timeout_arg(argv)
+        if len(argv) not in (3, 4) or argv[0] != 'call':
+            raise ParamError('usage: ros2 service call <service> <pkg/srv/Type> [<request YAML>]', 2)
+        srv_type = service_type(argv[2])
+        request = filled(srv_type.Request(), argv[3] if len(argv) == 4 else '')
+        name = argv[1] if argv[1].startswith('/') else f'/{argv[1]}'
+        client = ParameterClient(name, timeout)
+        try:
+            print(f'requester: making request: {request}\n')
+            response = client.call_service(name, srv_type, request, timeout=max(timeout, 60.0))
+            print(f'response:\n{response}')
+        finally:
+            client.close()
+    except ParamError as err:
+        print(f'ros2 service: {err}', file=sys.stderr)
+        return err.code
+    except KeyboardInterrupt:
+        return 130
+    return 0
+
+
 def main(argv: list[str]) -> int:
     if len(argv) >= 3 and argv[0] == 'run':
         return run(argv[1], argv[2], argv[3:])
@@ -237,6 +312,8 @@ def main(argv: list[str]) -> int:
             return code
     if argv[:1] == ['param'] and not {'-h', '--help'} & set(argv):
         return param(argv[1:])
+    if argv[:1] == ['service'] and not {'-h', '--help'} & set(argv):
+        return service(argv[1:])
     print(USAGE, file=sys.stderr)
     return 0 if {'-h', '--help'} & set(argv) else 2
 

@@ -15,8 +15,13 @@ set(msg_files
   "msg/PlantTruth.msg"
 )
 
+set(srv_files
+  "srv/ResetRun.srv"
+)
+
 rosidl_generate_interfaces(${PROJECT_NAME}
   ${msg_files}
+  ${srv_files}
   DEPENDENCIES std_msgs
 )
 

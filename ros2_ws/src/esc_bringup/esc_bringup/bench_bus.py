@@ -16,7 +16,8 @@ import tempfile
 import numpy as np
 import yaml
 
-from esc_bringup.run_stack import ESC_NODES, run_once
+from esc_bringup.run_stack import run_once
+from esc_bringup.stack_processes import ESC_NODES
 from esc_common.reports import emit_json, machine
 
 CHAIN = ('estimator', 'supervisor', 'coordinator')

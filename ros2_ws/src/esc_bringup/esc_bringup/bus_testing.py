@@ -12,7 +12,7 @@ import domain_coordinator
 
 from esc_bringup.graph import InProcessNode, wait_for_graph, wait_until
 from esc_bringup.process_supervisor import ProcessSupervisor
-from esc_bringup.run_stack import executable, node_env, params_file, ros_args, start_stack
+from esc_bringup.stack_processes import executable, node_env, params_file, ros_args, start_stack
 
 __all__ = ['InProcessNode', 'isolated_domain', 'realtime_stack', 'start_node',
            'wait_for_graph', 'wait_until']

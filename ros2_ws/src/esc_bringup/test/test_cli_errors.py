@@ -24,7 +24,7 @@ import yaml
 
 from esc_bringup.bus_testing import isolated_domain, node_env, wait_for_graph
 from esc_bringup.process_supervisor import ProcessSupervisor
-from esc_bringup.run_stack import params_file
+from esc_bringup.stack_processes import params_file
 from esc_common import topics
 from esc_ros.bag_analysis import delivery_counts
 from esc_ros.bag_io import BagWriter, typestore

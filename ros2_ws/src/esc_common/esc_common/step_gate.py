@@ -23,8 +23,11 @@ vehicle state for the supervisor and identifier):
   restarted mid-drive): the gate ``RESYNC``s to it and accepts that step.
 
 Epochs (run id rule): a run is one contiguous step sequence. A new run starting at
-step 0 is announced by ``reset()`` (the stack-wide reset between runs calls it in every
-node), after which any first step is accepted at once. Without a reset a new sequence is
+step 0 is announced by ``reset(0)`` (the stack-wide reset between runs, plant_sim's
+esc/reset, calls it in every node), after which the first step must lie in
+``0 .. max_gap - 1`` (step 0 itself may be lost): a late message of the run before is
+rejected like any implausible counter. A node that starts (or restarts) mid-run uses
+``reset()``: any first step joins the sequence. Without a reset a new sequence is
 adopted only after ``resync_count`` contiguous steps (0.2 s at the defaults), so a
 single message, or any number of non-contiguous ones, can never move a node's counter.
 """
@@ -70,10 +73,13 @@ class StepGate:
         self._recent: set[int] = set()
         self._candidate: list[int] = []
         self._jump: tuple[int, int] | None = None     # (last before, step of) a jump > 1
+        self.first: int | None = None     # first step of the epoch (None: any)
         self.last_reason = ''
 
-    def reset(self) -> None:
-        """Start a new epoch: the next step, whatever it is, is accepted."""
+    def reset(self, first_step: int | None = None) -> None:
+        """Start a new epoch: the next step is accepted if it lies in ``first_step ..
+        first_step + max_gap - 1`` (any step for None)."""
+        self.first = first_step
         self.last = -1
         self._recent.clear()
         self._candidate.clear()
@@ -118,7 +124,9 @@ class StepGate:
 
     def _classify(self, step: int) -> Verdict:
         if self.last < 0:
-            return Verdict.ACCEPT
+            if self.first is None or 0 <= step - self.first < self.max_gap:
+                return Verdict.ACCEPT
+            return self._candidate_verdict(step)
         ahead = step - self.last
         if 0 < ahead <= self.max_gap:
             return Verdict.ACCEPT
@@ -128,6 +136,10 @@ class StepGate:
             return Verdict.REVERT
         if -self.max_gap <= ahead < 0:
             return Verdict.LATE
+        return self._candidate_verdict(step)
+
+    def _candidate_verdict(self, step: int) -> Verdict:
+        """REJECT, or RESYNC once resync_count rejected steps in a row were contiguous."""
         if self._candidate and step != self._candidate[-1] + 1:
             self._candidate.clear()
         self._candidate.append(step)

@@ -25,9 +25,10 @@ class StepInputs:
         self.processed = -1            # newest step the node has produced an output for
         self.ignored = 0               # secondary-topic messages outside the window
 
-    def reset(self) -> None:
-        """New epoch (a new run): forget every input and the step sequence."""
-        self.gate.reset()
+    def reset(self, first_step: int | None = None) -> None:
+        """New epoch (a new run): forget every input and the step sequence (``first_step``
+        as in StepGate.reset)."""
+        self.gate.reset(first_step)
         self.by_topic.clear()
         self.arrival.clear()
         self.processed = -1
@@ -48,7 +49,7 @@ class StepInputs:
                 self.processed = min(self.processed, step - 1)
             if not verdict.accepted:
                 return verdict
-        elif self.gate.last >= 0 and not -self.keep <= step - self.gate.last <= self.gate.max_gap:
+        elif not self._near_driving(step):
             self.ignored += 1
             return Verdict.REJECT
         table = self.by_topic.setdefault(topic, {})
@@ -58,6 +59,12 @@ class StepInputs:
         self.arrival.setdefault(step, time.time())
         self._trim(table)
         return verdict if topic == self.driving else Verdict.ACCEPT
+
+    def _near_driving(self, step: int) -> bool:
+        """A secondary topic's step lies near the driving sequence (``keep`` behind to
+        ``max_gap`` ahead of its newest step, or of the epoch's first step before that)."""
+        reference = self.gate.last if self.gate.last >= 0 else self.gate.first
+        return reference is None or -self.keep <= step - reference <= self.gate.max_gap
 
     def _trim(self, table: dict[int, Any]) -> None:
         if len(table) > self.keep:

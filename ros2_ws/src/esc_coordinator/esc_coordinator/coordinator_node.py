@@ -23,13 +23,16 @@ from esc_ros.ros_node import StopFlag, declare_config, run_node
 class CoordinatorNode(EscNode):
     def __init__(self, stop: StopFlag) -> None:
         super().__init__('coordinator', 'esc_coordinator', 'coordinator.yaml', stop, 'sensors')
-        self.core = Coordinator(
-            self.vehicle, declare_config(self, CoordinatorConfig, self.package, self.config_file))
+        self.config = declare_config(self, CoordinatorConfig, self.package, self.config_file)
+        self.build_core()
         self.publisher(BrakeCommand, topics.BRAKE_COMMAND)
         self.subscribe(SensorData, topics.SENSORS, 'sensors')
         self.subscribe(VehicleState, topics.VEHICLE_STATE, 'state', state_from_msg)
         self.subscribe(YawMomentCommand, topics.YAW_MOMENT, 'command', command_from_msg)
         self.subscribe(TireParameters, topics.TIRE_PARAMETERS, 'tires', tires_from_msg)
+
+    def build_core(self) -> None:
+        self.core = Coordinator(self.vehicle, self.config)
 
     def poll(self) -> None:
         for step in self.inputs.pending():

@@ -31,13 +31,16 @@ FAULT_MEMORY_SERVICE = 'esc/fault_memory'
 class EstimatorNode(EscNode):
     def __init__(self, stop: StopFlag) -> None:
         super().__init__('estimator', 'esc_estimators', 'estimator.yaml', stop, 'sensors')
-        self.core = VehicleStateEstimator(
-            self.vehicle, declare_config(self, EstimatorConfig, self.package, self.config_file))
+        self.config = declare_config(self, EstimatorConfig, self.package, self.config_file)
+        self.build_core()
         self.publisher(VehicleState, topics.VEHICLE_STATE)
         self.subscribe(SensorData, topics.SENSORS, 'sensors')
         self.subscribe(TireParameters, topics.TIRE_PARAMETERS, 'tires', tires_from_msg)
         self.create_service(Trigger, FAULT_MEMORY_SERVICE, self.on_fault_memory)
         self.create_service(Trigger, FAULT_MEMORY_SERVICE + '/clear', self.on_clear_faults)
+
+    def build_core(self) -> None:
+        self.core = VehicleStateEstimator(self.vehicle, self.config)
 
     def on_fault_memory(self, _request, response: Trigger.Response) -> Trigger.Response:
         response.success = True

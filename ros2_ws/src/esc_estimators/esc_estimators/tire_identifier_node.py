@@ -14,10 +14,13 @@ from esc_ros.ros_node import StopFlag, declare_config, run_node
 class TireIdentifierNode(EscNode):
     def __init__(self, stop: StopFlag) -> None:
         super().__init__('tire_identifier', 'esc_estimators', 'tire_identifier.yaml', stop, 'state')
-        self.core = TireIdentifier(
-            self.vehicle, declare_config(self, IdentifierConfig, self.package, self.config_file))
+        self.config = declare_config(self, IdentifierConfig, self.package, self.config_file)
+        self.build_core()
         self.publisher(TireParameters, topics.TIRE_PARAMETERS)
         self.subscribe(VehicleState, topics.VEHICLE_STATE, 'state')
+
+    def build_core(self) -> None:
+        self.core = TireIdentifier(self.vehicle, self.config)
 
     def poll(self) -> None:
         for step in self.inputs.pending():

@@ -16,7 +16,18 @@ the sensor samples published, never the truth: each step publishes every deliver
 sample in order (none, two, one with a wrong counter, a late one).
 
 While waiting for peers at start the diagnostics say what is missing once a second
-(stamped sim time 0). At the end the plant waits until every reader acknowledged
+(stamped sim time 0).
+
+A series of runs in the same processes (``keep_alive``): at the end of a run the plant
+calls ``~/end_run`` of every node in ``reset_nodes`` (the ESC nodes first: they publish
+their final diagnostics of the run, acknowledged; then the recorder, which closes the
+run's bag), writes the run summary, and waits for the service ``esc/reset``
+(esc_interfaces/srv/ResetRun; refused while a run is going). A reset builds the new
+run's plant (scenario, overrides, car, faults; the noise and stepping parameters
+persist), forwards the request, with the cars resolved, to every node's ``~/reset``,
+answers once all succeeded, and starts stepping from step 0. If a node refuses or does
+not answer, the answer says which and the plant keeps waiting (a reset with a larger run
+id repairs it). At the end the plant waits until every reader acknowledged
 everything, with one deadline for all publishers (ACK_DEADLINE_S): a reader that died
 without unmatching (SIGKILL: DDS notices only after its 20 s lease) cannot hold the exit.
 Live readers acknowledge within about 0.1 s because the plant's writers send a heartbeat
@@ -33,18 +44,23 @@ import tempfile
 import time
 
 import numpy as np
+import rclpy
 from rclpy.duration import Duration
 from rclpy.event_handler import PublisherEventCallbacks, SubscriptionEventCallbacks
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
+from std_srvs.srv import Trigger
 import yaml
 
 from esc_common import topics
 from esc_common.signals import BrakeTargets, MasterRelative
+from esc_common.validation import ConfigError
 from esc_interfaces.msg import BrakeCommand, PlantTruth, SensorData
-from esc_plant_sim.faults import Fault, check_within, describe, faults_from_text
+from esc_interfaces.srv import ResetRun
+from esc_plant_sim.faults import check_within, describe, faults_from_text
 from esc_plant_sim.offline import make_plant
+from esc_plant_sim.scenario import load_scenario
 from esc_plant_sim.sensors import CHANNELS, PROFILES, SensorNoise, noise_profile
 from esc_ros.bag_analysis import PLANT_DIAGNOSTICS
 from esc_ros.conversions import brakes_from_msg, sensor_message, step_stamp, truth_message
@@ -61,6 +77,9 @@ from esc_ros.ros_node import (
 )
 
 ACK_DEADLINE_S = 0.5    # wall s for all readers to acknowledge everything at the end
+RESET_SERVICE = 'esc/reset'
+#: the nodes a reset is forwarded to, in this order (their ~/reset services)
+RESET_NODES = ['estimator', 'tire_identifier', 'supervisor', 'coordinator', 'recorder']
 #: Fast DDS default profile of this process's writers (ROS QoS still apply on top)
 WRITER_PROFILE = """<?xml version="1.0" encoding="UTF-8" ?>
 <dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles"><profiles>
@@ -95,17 +114,32 @@ class PlantSimNode(Node):
                        'fixed RK4 rate of the plant, a multiple of 50 Hz', 50.0, 20000.0)
         noise = self._declare_noise()
         self._declare_outputs()
-        parsed = mapping_parameter('scenario_overrides', overrides)
-        faults = self._declare_faults()
-        self.plant = make_plant(scenario, vehicle or None, rate, noise, parsed, faults)
-        check_within(faults, self.plant.scenario.duration, 'parameter faults')
-        self.plant.warm_up()
+        self._declare_series()
+        self.rate, self.noise = rate, noise
+        self.plant = self._build(scenario, overrides, vehicle, self._declare_faults_text(),
+                                 'parameter faults')
         self.period_ns = int(round(self.plant.period * 1e9))
+        self.run_id = 0
+        self.state = 'starting'            # starting | running | idle | resetting
+        self._next: tuple | None = None    # (plant, summary path) of the run a reset accepted
         self._create_endpoints()
         self._init_counters()
+        self._announce()
+
+    def _build(self, scenario: str, overrides: str, vehicle: str, faults: str, source: str):
+        """The plant of a run, warmed up; raises ValueError/ConfigError/OSError naming
+        what is wrong."""
+        parsed = mapping_parameter('scenario_overrides', overrides)
+        fault_list = faults_from_text(faults, source)
+        plant = make_plant(scenario, vehicle or None, self.rate, self.noise, parsed, fault_list)
+        check_within(fault_list, plant.scenario.duration, source)
+        plant.warm_up()
+        return plant
+
+    def _announce(self) -> None:
         self.get_logger().info(
-            f'scenario {self.plant.scenario.name} ({self.plant.scenario.duration} s), vehicle '
-            f'{self.plant.model.vehicle.name}, {self.mode}, {rate:.0f} Hz internal'
+            f'run {self.run_id}: scenario {self.plant.scenario.name} ({self.plant.scenario.duration} s), '
+            f'vehicle {self.plant.model.vehicle.name}, {self.mode}, {self.rate:.0f} Hz internal'
             + (f'; faults: {describe(self.plant.faults)}' if self.plant.faults else ''))
 
     # ---- set-up --------------------------------------------------------------------
@@ -159,12 +193,22 @@ class PlantSimNode(Node):
                            dict(zip(CHANNELS, bias, strict=True)), seed,
                            dict(zip(CHANNELS, resolution, strict=True)), teeth)
 
-    def _declare_faults(self) -> tuple[Fault, ...]:
-        text = declare(self, 'faults', '',
+    def _declare_faults_text(self) -> str:
+        return declare(self, 'faults', '',
                        'fault injection: YAML/JSON list of fault mappings added to the '
                        "scenario's, e.g. '[{channel: yaw_rate, kind: dropout, start_s: 3.0, "
                        "end_s: 3.5}]' (kinds and fields: esc_plant_sim/faults.py; '' = none)")
-        return faults_from_text(text, 'parameter faults')
+
+    def _declare_series(self) -> None:
+        """A series of runs in the same processes (service esc/reset)."""
+        self.keep_alive = declare(self, 'keep_alive', False,
+                                  'after a run, wait for esc/reset (a new run in the same '
+                                  'processes) instead of exiting')
+        self.reset_nodes = declare(self, 'reset_nodes', list(RESET_NODES),
+                                   'nodes whose ~/reset a reset is forwarded to, in order '
+                                   '(names relative to this namespace)')
+        self.reset_timeout = declare(self, 'reset_timeout_s', 10.0,
+                                     'wall time for every node to answer a reset', 0.1, 600.0)
 
     def _declare_outputs(self) -> None:
         """The run summary and the timing log, written at the end."""
@@ -191,6 +235,107 @@ class PlantSimNode(Node):
         self.create_subscription(
             BrakeCommand, topics.BRAKE_COMMAND, self._on_command, qos,
             event_callbacks=SubscriptionEventCallbacks(matched=self._matched(topics.BRAKE_COMMAND)))
+        self.create_service(ResetRun, RESET_SERVICE, self._on_reset)
+        # the reset's calls to the nodes: a node of its own, spun inside the service
+        # callback by its own executor (the plant's executor is busy with that callback)
+        self._reset_client_node = rclpy.create_node(
+            f'{self.get_name()}_reset_client', namespace=self.get_namespace(), context=self.context)
+        self._reset_executor = SingleThreadedExecutor(context=self.context)
+        self._reset_executor.add_node(self._reset_client_node)
+        self._run_clients = {(name, kind): self._reset_client_node.create_client(srv, f'{name}/{kind}')
+                         for name in self.reset_nodes
+                         for kind, srv in (('reset', ResetRun), ('end_run', Trigger))}
+
+    # ---- reset: a new run in the same processes --------------------------------------
+    def _on_reset(self, request: ResetRun.Request, response: ResetRun.Response) -> ResetRun.Response:
+        response.success = False
+        if self.state != 'idle':
+            why = 'a run is going' if self.state == 'running' else f'the plant is {self.state}'
+            response.message = (f'plant_sim: reset refused: {why}'
+                                + ('' if self.keep_alive else ' (start plant_sim with keep_alive:=true '
+                                   'to run a series)') + '; call esc/reset after the run ends')
+            return response
+        if request.run_id <= self.run_id:
+            response.message = (f'plant_sim: run id {request.run_id} is not after the current run '
+                                f'{self.run_id}; give a larger run_id')
+            return response
+        self.state = 'resetting'
+        try:
+            response.message = self._reset(request)
+            response.success = not response.message
+        finally:
+            self.state = 'idle'
+        if response.success:
+            self.run_id = request.run_id
+            response.message = (f'run {self.run_id}: {self._next[0].scenario.name}, vehicle '
+                                f'{self._next[0].model.vehicle.name}; stepping from step 0')
+            self.get_logger().info(f'reset: {response.message}')
+        else:
+            self._next = None
+            self.get_logger().error(f'reset to run {request.run_id} failed: {response.message}')
+        return response
+
+    def _reset(self, request: ResetRun.Request) -> str:
+        """Build the run's plant and forward the request to every node; '' on success,
+        else the one line saying what failed."""
+        scenario = request.scenario or self.plant.scenario.name
+        try:
+            overrides = mapping_parameter('scenario_overrides', request.scenario_overrides)
+            esc_car = request.vehicle or load_scenario(scenario, overrides).vehicle
+            plant = self._build(scenario, request.scenario_overrides,
+                                request.plant_vehicle or esc_car, request.faults, 'request faults')
+        except (ValueError, ConfigError, OSError, yaml.YAMLError) as err:
+            return f'plant_sim: {err}'
+        forwarded = ResetRun.Request(
+            run_id=request.run_id, scenario=scenario, scenario_overrides=request.scenario_overrides,
+            vehicle=esc_car, plant_vehicle=request.plant_vehicle or esc_car,
+            variant=request.variant, faults=request.faults, bag=request.bag,
+            summary_path=request.summary_path)
+        problem = self._forward('reset', forwarded)
+        if not problem:
+            self._next = (plant, request.summary_path)
+        return problem
+
+    def _forward(self, kind: str, request) -> str:
+        """Call service ``kind`` of every node in reset_nodes, the ESC nodes together, then
+        the recorder (so their final diagnostics reach its bag); '' if all succeeded, else
+        the one line saying which did not."""
+        for names in ([n for n in self.reset_nodes if n != 'recorder'],
+                      [n for n in self.reset_nodes if n == 'recorder']):
+            problem = self._call(names, kind, request)
+            if problem:
+                return problem
+        return ''
+
+    def _call(self, names: list[str], kind: str, request) -> str:
+        missing = [n for n in names if not self._run_clients[n, kind].service_is_ready()]
+        if missing:
+            return (f'no {kind} service on {missing}: start those nodes, or leave them out of '
+                    'the plant\'s reset_nodes')
+        futures = {n: self._run_clients[n, kind].call_async(request) for n in names}
+        deadline = time.monotonic() + self.reset_timeout
+        while not all(f.done() for f in futures.values()) and time.monotonic() < deadline:
+            self._reset_executor.spin_once(timeout_sec=0.02)
+        late = [n for n, f in futures.items() if not f.done()]
+        if late:
+            return f'{late} did not answer {kind} within {self.reset_timeout} s'
+        refused = [f.result().message for f in futures.values() if not f.result().success]
+        return '; '.join(refused)
+
+    def destroy_node(self) -> None:
+        self._reset_executor.shutdown()
+        self._reset_client_node.destroy_node()
+        super().destroy_node()
+
+    def _start_next(self) -> None:
+        """Make the run a reset accepted the current one."""
+        self.plant, self.summary_path = self._next
+        self._next = None
+        self._init_counters()
+        self.diag.count = 0
+        self._published_at.clear()
+        self._command_at.clear()
+        self._announce()
 
     def _init_counters(self) -> None:
         # step -> the first brake command received for that step
@@ -331,14 +476,29 @@ class PlantSimNode(Node):
         if not self._wait_for_peers(executor):
             return 0 if stop.set else 1
         self.get_logger().info(f'peers matched {self.matched}; stepping')
-        started = time.monotonic()
-        if self.mode == 'lockstep':
-            self._run_lockstep(executor)
-        else:
-            self._run_realtime(executor)
-        wall = time.monotonic() - started
-        self._write_summary(wall, self._wait_for_acks())
-        return 0
+        while True:
+            self.state = 'running'
+            started = time.monotonic()
+            if self.mode == 'lockstep':
+                self._run_lockstep(executor)
+            else:
+                self._run_realtime(executor)
+            wall = time.monotonic() - started
+            unacknowledged = self._wait_for_acks()
+            if self.keep_alive:
+                problem = self._forward('end_run', Trigger.Request())
+                if problem:
+                    self.get_logger().error(f'end of run {self.run_id}: {problem}')
+            self._write_summary(wall, unacknowledged)
+            if not self.keep_alive or self.stop.set:
+                return 0
+            self.state = 'idle'
+            self.get_logger().info(f'run {self.run_id} done; waiting for {RESET_SERVICE}')
+            while self._next is None and not self.stop.set:
+                executor.spin_once(timeout_sec=0.05)
+            if self.stop.set:
+                return 0
+            self._start_next()
 
     def _run_lockstep(self, executor: SingleThreadedExecutor) -> None:
         while not self.stop.set:
@@ -379,7 +539,8 @@ class PlantSimNode(Node):
     def _write_summary(self, wall: float, unacknowledged: list[str]) -> None:
         sim = self.plant.time
         summary = {
-            'scenario': self.plant.scenario.name, 'vehicle': self.plant.model.vehicle.name,
+            'run_id': self.run_id, 'scenario': self.plant.scenario.name,
+            'vehicle': self.plant.model.vehicle.name,
             'mode': self.mode, 'faults': describe(self.plant.faults),
             'steps': self.plant.step_index + 1, 'sim_time_s': sim,
             'wall_time_s': wall, 'real_time_factor': sim / wall if wall > 0 else None,
@@ -390,9 +551,12 @@ class PlantSimNode(Node):
         }
         self.get_logger().info(f'done: {summary["steps"]} steps, {sim:.2f} s sim in {wall:.2f} s '
                                f'wall, {self.timeouts} lockstep timeouts')
-        if self.summary_path:
-            Path(self.summary_path).parent.mkdir(parents=True, exist_ok=True)
-            Path(self.summary_path).write_text(json.dumps(summary, indent=2))
+        if self.summary_path:               # whole or not at all: a series waits for it
+            path = Path(self.summary_path)
+            path.parent.mkdir(parents=True, exist_ok=True)
+            partial = path.with_name(path.name + '.partial')
+            partial.write_text(json.dumps(summary, indent=2))
+            partial.replace(path)
         for k, t in sorted(self._published_at.items()):
             self.timing.add(k, t, self._command_at.get(k, math.nan))
         self.timing.close()

@@ -1,10 +1,24 @@
 """Base of the four ESC nodes: vehicle and timing parameters, subscriptions that refuse a
 message of another version, step-keyed inputs with a plausibility gate on the step
-counter, diagnostics with a liveness heartbeat, counting publishers, clean finish.
-Imports rclpy (node side only).
+counter, diagnostics with a liveness heartbeat, counting publishers, a reset service
+for a new run in the same process, clean finish. Imports rclpy (node side only).
 
 Diagnostics are stamped with the newest sim stamp the node has seen (zero before any
 input), never with wall time, so every bag's stamps lie within the run's sim time.
+
+A series of runs in one process (both services called by plant_sim, see its docstring):
+``~/end_run`` (std_srvs/Trigger, at the end of a run) publishes the run's final
+diagnostic ('run end', the counts the node published in the run, as at shutdown) and
+pauses the liveness check until the next input; ``~/reset`` (esc_interfaces/srv/ResetRun,
+from plant_sim's ``esc/reset``) ends the run first if that has not happened, then
+rebuilds everything a fresh process would start with: the core from the run's car
+calibration (learnt tire parameters, filter and observer states, offsets, the fault
+memory and its latches, the step sequence: a reset is a new drive cycle), and a new
+epoch whose first step must be 0 (or one of the max_gap after it, if 0 was lost), so a
+late message of the old run cannot start it. What persists
+is the process and its parameters (the ESC configuration YAML, timeouts, strictness).
+Refused, with nothing changed, for a run id not greater than the current one or a car
+that does not load.
 """
 from collections.abc import Callable
 import time
@@ -14,18 +28,23 @@ from builtin_interfaces.msg import Time
 from rclpy.clock import Clock, ClockType
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
+from std_srvs.srv import Trigger
 
 from esc_common import topics
 from esc_common.config import node_parameters
 from esc_common.signals import prior_tires
 from esc_common.step_gate import Verdict
 from esc_common.step_inputs import StepInputs
+from esc_common.validation import ConfigError
 from esc_common.vehicle import load_vehicle
+from esc_interfaces.srv import ResetRun
 from esc_ros.adapters import Messages
 from esc_ros.conversions import stamp_ns
 from esc_ros.ros_node import (
+    END_RUN_SERVICE,
     ERROR,
     OK,
+    RESET_SERVICE,
     WARN,
     Diagnostics,
     StopFlag,
@@ -37,6 +56,7 @@ from esc_ros.ros_node import (
 
 DIAGNOSTIC_EVERY = 50     # steps
 HEARTBEAT_S = 1.0         # wall s between liveness checks
+ACK_WAIT_S = 2.0          # wall s the final diagnostics of a run may wait for acknowledgement
 
 
 class EscNode(Node):
@@ -50,6 +70,7 @@ class EscNode(Node):
         vehicle = declare(self, 'vehicle', str(defaults.get('vehicle', 'd_class_sedan')),
                           'car name (esc_common/config/vehicles/<car>/esc.yaml), car folder or esc.yaml path')
         self.vehicle = load_vehicle(vehicle)
+        self.run_id = 0
         self.input_timeout = declare(
             self, 'input_timeout_s', float(defaults.get('input_timeout_s', 0.1)),
             'wall time to wait for a missing input of a step before acting without it', 0.0, 60.0)
@@ -63,20 +84,78 @@ class EscNode(Node):
         self.diag = Diagnostics(self, f'{package}: {name}')
         self.driving = driving
         self.inputs = StepInputs(driving)
-        self.last_stamp = Time()
-        self._last_input = time.monotonic()
-        self._silent = False
         self.sent: dict[str, int] = {}        # per published topic (diagnostics: self.diag.count)
-        self.watch = Stopwatch()
-        self.level = OK
-        self.message = 'waiting for input'
         self._pubs: dict[str, Any] = {}
-        v = self.vehicle
-        self.prior = prior_tires(v.cornering_stiffness_front, v.cornering_stiffness_rear, v.mu_prior)
+        self._new_epoch()
         # timeouts run on the wall clock: in lockstep the sim clock stops when inputs are missing
         steady = Clock(clock_type=ClockType.STEADY_TIME)
         self.create_timer(0.02, self.poll, clock=steady)
         self.create_timer(HEARTBEAT_S, self._heartbeat, clock=steady)
+        self.create_service(ResetRun, RESET_SERVICE, self._on_reset)
+        self.create_service(Trigger, END_RUN_SERVICE, self._on_end_run)
+
+    def _new_epoch(self, first_step: int | None = None) -> None:
+        """What a run starts with, apart from the core: no inputs, no stamp, counts at 0;
+        ``first_step``: see StepGate.reset (None at start: a node started mid-run joins)."""
+        self.inputs.reset(first_step)
+        self.last_stamp = Time()
+        self._last_input = time.monotonic()
+        self._silent = False
+        self.sent = dict.fromkeys(self.sent, 0)
+        self.diag.count = 0
+        self.watch = Stopwatch()
+        self.level = OK
+        self.message = 'waiting for input'
+        self.run_open = True           # False between end_run and the next input or reset
+        v = self.vehicle
+        self.prior = prior_tires(v.cornering_stiffness_front, v.cornering_stiffness_rear, v.mu_prior)
+
+    def build_core(self) -> None:
+        """(Re)build ``self.core`` from ``self.vehicle`` and the node's configuration."""
+        raise NotImplementedError
+
+    def reset_problem(self, request: ResetRun.Request) -> str:
+        """Why this node cannot start ``request``'s run ('' if it can); checked before
+        anything changes."""
+        return ''
+
+    def apply_reset(self, request: ResetRun.Request) -> None:
+        """The node-specific part of a reset (after the core is rebuilt)."""
+
+    def _on_reset(self, request: ResetRun.Request, response: ResetRun.Response) -> ResetRun.Response:
+        response.success = False
+        if request.run_id <= self.run_id:
+            response.message = (f'{self.get_name()}: run id {request.run_id} is not after the '
+                                f'current run {self.run_id}; give a larger run_id')
+            return response
+        try:
+            vehicle = load_vehicle(request.vehicle) if request.vehicle else self.vehicle
+        except (ConfigError, FileNotFoundError) as err:
+            response.message = f'{self.get_name()}: {err}'
+            return response
+        problem = self.reset_problem(request)
+        if problem:
+            response.message = f'{self.get_name()}: {problem}'
+            return response
+        if self.run_open:
+            self._final_report('run end')
+        self.vehicle = vehicle
+        self.build_core()
+        self.apply_reset(request)
+        self._new_epoch(first_step=0)
+        self.run_id = request.run_id
+        response.success = True
+        response.message = f'{self.get_name()}: run {self.run_id}, vehicle {vehicle.name}'
+        self.get_logger().info(f'reset: {response.message}')
+        return response
+
+    def _on_end_run(self, _request, response: Trigger.Response) -> Trigger.Response:
+        if self.run_open:
+            self._final_report('run end')
+            self.run_open = False
+        response.success = True
+        response.message = f'{self.get_name()}: run {self.run_id} ended at step {self.last_step}'
+        return response
 
     @property
     def last_step(self) -> int:
@@ -109,6 +188,7 @@ class EscNode(Node):
             self._counter_fault(level, f'{key}: {self.inputs.gate.last_reason}')
             return False
         self._last_input = time.monotonic()
+        self.run_open = True
         if self._silent:
             self._silent = False
             self.get_logger().info(f'input on {self.driving} again')
@@ -132,7 +212,8 @@ class EscNode(Node):
         """Liveness: ERROR 'no input for X s' when the driving topic has been silent for
         liveness_timeout_s (published only while someone listens to /diagnostics)."""
         silent_for = time.monotonic() - self._last_input
-        if silent_for < self.liveness_timeout or self.diag.pub.get_subscription_count() == 0:
+        if silent_for < self.liveness_timeout or self.diag.pub.get_subscription_count() == 0 \
+                or not self.run_open:          # between the runs of a series: silence is normal
             return
         if not self._silent:
             self.get_logger().error(f'no input on {self.driving} for {silent_for:.1f} s: '
@@ -198,17 +279,28 @@ class EscNode(Node):
         self.level, self.message = level, message
         if changed or step % DIAGNOSTIC_EVERY == 0:
             self.diag.publish(stamp, level, message, {
-                'step': step, 'processing_time_ms': f'{1e3 * self.watch.last:.3f}',
+                'step': step, 'run_id': self.run_id, 'vehicle': self.vehicle.name,
+                'processing_time_ms': f'{1e3 * self.watch.last:.3f}',
                 'processing_time_mean_ms': f'{1e3 * self.watch.mean:.3f}',
                 'input_age_ms': f'{1e3 * values.pop("input_age", 0.0):.3f}', **values})
 
-    def finish(self, executor: SingleThreadedExecutor) -> None:
-        """Final diagnostics with the published counts, acknowledged before exit."""
+    def _final_report(self, message: str) -> None:
+        """The run's last diagnostics, with what this node published in it (read by
+        esc_ros.bag_analysis.delivery_counts), acknowledged by every reader (at most
+        ACK_WAIT_S for all)."""
         from rclpy.duration import Duration
         counts = {f'published[{t}]': n for t, n in self.sent.items()}
         counts[f'published[{topics.DIAGNOSTICS}]'] = self.diag.count + 1   # this one included
-        self.diag.publish(self.last_stamp, self.level, 'shutdown',
-                          {'step': self.last_step, **counts})
+        self.diag.publish(self.last_stamp, self.level, message,
+                          {'step': self.last_step, 'run_id': self.run_id, **counts})
+        deadline = time.monotonic() + ACK_WAIT_S
         for pub in [*self._pubs.values(), self.diag.pub]:
-            pub.wait_for_all_acked(Duration(seconds=2))
+            remaining = max(0.0, deadline - time.monotonic())
+            pub.wait_for_all_acked(Duration(nanoseconds=int(remaining * 1e9)))
+
+    def finish(self, executor: SingleThreadedExecutor) -> None:
+        """Final diagnostics with the published counts (unless end_run gave them and
+        nothing came since), acknowledged before exit."""
+        if self.run_open:
+            self._final_report('shutdown')
         self.timing.close()

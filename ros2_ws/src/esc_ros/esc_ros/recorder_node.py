@@ -13,18 +13,36 @@ callback latency) of wall time before is in the file: the bag writer hands a chu
 the OS once its oldest message is FLUSH_AGE_S old, checked on every message and by a
 steady-clock timer, so a quiet topic is flushed too. (No fsync: an OS crash or power
 loss may lose more.) ``ros2 run esc_ros bag_recover <bag>`` makes such a bag valid.
+
+One bag per run of a series: ``~/end_run`` (std_srvs/Trigger, called by plant_sim at
+the end of a run, after every ESC node's final diagnostics were acknowledged, so they are
+queued here ahead of the call) closes the bag; ``~/reset`` (esc_interfaces/srv/ResetRun,
+from plant_sim's ``esc/reset``) opens the next run's (closing the old one first if it is
+still open). A message that arrives while no bag is open (between two runs nothing is
+published) is counted and said in the log, once a second.
 """
 from datetime import UTC, datetime
 import json
+from pathlib import Path
 import time
 
 from rclpy.clock import Clock, ClockType
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
+from std_srvs.srv import Trigger
 
 from esc_common import topics
+from esc_interfaces.srv import ResetRun
 from esc_ros.bag_io import FLUSH_AGE_S, BagWriter
-from esc_ros.ros_node import StopFlag, declare, message_class, recorder_qos, run_node
+from esc_ros.ros_node import (
+    END_RUN_SERVICE,
+    RESET_SERVICE,
+    StopFlag,
+    declare,
+    message_class,
+    recorder_qos,
+    run_node,
+)
 
 #: period (s, wall time) of the timer that flushes a chunk whose oldest message is FLUSH_AGE_S old
 FLUSH_CHECK_S = 0.1
@@ -44,36 +62,84 @@ class RecorderNode(Node):
         if unknown:
             raise ValueError(f'parameter topics: unknown topic(s) {unknown}; '
                              f'known: {list(topics.STACK_TOPICS)}')
-        if not output:
-            output = f'bags/run_{datetime.now(UTC).strftime("%Y%m%dT%H%M%S")}'
-        selected = {t: topics.STACK_TOPICS[t] for t in wanted}
-        resolved = {t: self.resolve_topic_name(t) for t in selected}
-        self.bag = BagWriter(output, {resolved[t]: selected[t] for t in selected},
-                             custom_data={'recorder': 'esc_ros/recorder',
-                                          'namespace': self.get_namespace()})
+        self.selected = {t: topics.STACK_TOPICS[t] for t in wanted}
+        self.resolved = {t: self.resolve_topic_name(t) for t in self.selected}
+        self.run_id = 0
+        self.bag = self._open(output)
         self._last_message = time.monotonic()
-        self.create_timer(FLUSH_CHECK_S, self.bag.flush_if_due, clock=Clock(clock_type=ClockType.STEADY_TIME))
+        self.create_timer(FLUSH_CHECK_S, lambda: self.bag is not None and self.bag.flush_if_due(),
+                          clock=Clock(clock_type=ClockType.STEADY_TIME))
         qos = recorder_qos()
-        for topic, msgtype in selected.items():
-            name = resolved[topic]
+        for topic, msgtype in self.selected.items():
+            name = self.resolved[topic]
             self.create_subscription(message_class(msgtype), topic,
                                      lambda data, name=name: self._on_message(name, data),
                                      qos, raw=True)
-        self.get_logger().info(f'recording {len(selected)} topics to {output} '
+        self.between_runs = 0          # messages received while no bag was open
+        self.create_service(ResetRun, RESET_SERVICE, self._on_reset)
+        self.create_service(Trigger, END_RUN_SERVICE, self._on_end_run)
+
+    def _open(self, output: str) -> BagWriter:
+        if not output:
+            output = f'bags/run_{datetime.now(UTC).strftime("%Y%m%dT%H%M%S")}'
+        bag = BagWriter(output, {self.resolved[t]: self.selected[t] for t in self.selected},
+                        custom_data={'recorder': 'esc_ros/recorder', 'run_id': str(self.run_id),
+                                     'namespace': self.get_namespace()})
+        self.get_logger().info(f'recording {len(self.selected)} topics to {output} '
                                f'(on disk within {FLUSH_AGE_S + FLUSH_CHECK_S:.2f} s of reception)')
+        return bag
+
+    def _close(self) -> None:
+        if self.bag is None:
+            return
+        self.bag.close()
+        counts = dict(self.bag.counts)
+        (self.bag.path / 'recorder_counts.json').write_text(json.dumps(counts, indent=2))
+        self.get_logger().info(f'bag closed: {sum(counts.values())} messages in {self.bag.path}')
+        self.bag = None
+
+    def _on_end_run(self, _request, response: Trigger.Response) -> Trigger.Response:
+        path = self.bag.path if self.bag is not None else None
+        self._close()
+        response.success = True
+        response.message = f'recorder: run {self.run_id} ' + (f'closed {path}' if path else 'was closed')
+        return response
+
+    def _on_reset(self, request: ResetRun.Request, response: ResetRun.Response) -> ResetRun.Response:
+        """A new run: close this run's bag and open the next one (request.bag). Called
+        by the plant after every ESC node has ended its run, so their final diagnostics
+        (acknowledged, hence already queued here ahead of this request) are in the old bag."""
+        response.success = False
+        if request.run_id <= self.run_id:
+            response.message = (f'recorder: run id {request.run_id} is not after the current run '
+                                f'{self.run_id}; give a larger run_id')
+            return response
+        output = request.bag or (f'bags/run_{request.run_id}_'
+                                 f'{datetime.now(UTC).strftime("%Y%m%dT%H%M%S")}')
+        if Path(output).exists():
+            response.message = f'recorder: bag {output} exists; name another bag or delete it'
+            return response
+        self._close()
+        self.run_id = request.run_id
+        self.bag = self._open(output)
+        response.success = True
+        response.message = f'recorder: run {self.run_id} -> {output}'
+        return response
 
     def _on_message(self, topic: str, data: bytes) -> None:
-        self.bag.write(topic, data)
         self._last_message = time.monotonic()
+        if self.bag is None:
+            self.between_runs += 1
+            self.get_logger().warn(f'{self.between_runs} message(s) between runs (no bag open), '
+                                   f'latest on {topic}: not recorded', throttle_duration_sec=1.0)
+            return
+        self.bag.write(topic, data)
 
     def finish(self, executor: SingleThreadedExecutor) -> None:
         """Take everything still queued, then close the bag and report the counts."""
         while time.monotonic() - self._last_message < self.drain_s:
             executor.spin_once(timeout_sec=0.05)
-        self.bag.close()
-        counts = dict(self.bag.counts)
-        (self.bag.path / 'recorder_counts.json').write_text(json.dumps(counts, indent=2))
-        self.get_logger().info(f'bag closed: {sum(counts.values())} messages in {self.bag.path}')
+        self._close()
 
 
 def main(args=None) -> int:

@@ -45,6 +45,10 @@ from esc_ros.node_cli import (
 T = TypeVar('T')
 OK, WARN, ERROR = 0, 1, 2          # DiagnosticStatus levels
 THROTTLE_S = 1.0                   # wall s between two reports of the same refusal
+#: every node's service for a new run in the same process (esc_interfaces/srv/ResetRun)
+RESET_SERVICE = '~/reset'
+#: every node's service ending a run of a series (std_srvs/Trigger; its final diagnostics)
+END_RUN_SERVICE = '~/end_run'
 #: what building a node raises for a bad parameter or file: one line and exit 2
 NODE_ERRORS = (ValueError, OSError, ParameterException, yaml.YAMLError)
 STRICT_DESCRIPTION = ('refuse (exit 2) a parameter given to this node by name that it does not '

@@ -26,7 +26,7 @@ import yaml
 
 from esc_bringup.bus_testing import InProcessNode, isolated_domain, wait_until
 from esc_bringup.process_supervisor import ProcessSupervisor
-from esc_bringup.run_stack import executable, node_env, ros_args
+from esc_bringup.stack_processes import executable, node_env, ros_args
 from esc_common import topics
 from esc_ros import bag_io
 from esc_ros.bag_io import (

@@ -16,7 +16,7 @@ import yaml
 
 from esc_bringup.bus_testing import isolated_domain, node_env, start_node, wait_for_graph
 from esc_bringup.process_supervisor import ProcessSupervisor
-from esc_bringup.run_stack import LOCKSTEP_INPUT_TIMEOUT_S
+from esc_bringup.stack_processes import LOCKSTEP_INPUT_TIMEOUT_S
 from esc_common import topics
 from esc_ros.bag_analysis import bag_series
 from esc_ros.replay import main as replay

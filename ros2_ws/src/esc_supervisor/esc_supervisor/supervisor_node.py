@@ -7,14 +7,17 @@ service ``esc/set_enabled`` (std_srvs/SetBool) is the driver's ESC-off switch. S
 a telltale: the command's mode (OFF / INACTIVE / UNDERSTEER / OVERSTEER) and the
 diagnostics level (ERROR = malfunction: the inputs are invalid, no intervention).
 """
+from dataclasses import replace
 import time
 
 from rcl_interfaces.msg import SetParametersResult
+from rclpy.parameter import Parameter
 from std_srvs.srv import SetBool
 
 from esc_common import topics
 from esc_common.signals import Saturation
 from esc_interfaces.msg import SupervisorDebug, TireParameters, VehicleState, YawMomentCommand
+from esc_interfaces.srv import ResetRun
 from esc_ros.adapters import supervisor_messages
 from esc_ros.conversions import state_from_msg, tires_from_msg
 from esc_ros.esc_node import ERROR, OK, WARN, EscNode
@@ -27,10 +30,10 @@ ENABLE_SERVICE = 'esc/set_enabled'
 class SupervisorNode(EscNode):
     def __init__(self, stop: StopFlag) -> None:
         super().__init__('supervisor', 'esc_supervisor', 'supervisor.yaml', stop, 'state')
-        config = declare_config(self, SupervisorConfig, self.package, self.config_file,
-                                mutable=('variant',))
-        self.core = Supervisor(self.vehicle, config)
-        self.enabled_variant = config.variant if config.variant != 'off' else 'proposed'
+        self.config = declare_config(self, SupervisorConfig, self.package, self.config_file,
+                                     mutable=('variant',))
+        self.build_core()
+        self.enabled_variant = self.config.variant if self.config.variant != 'off' else 'proposed'
         self.publisher(YawMomentCommand, topics.YAW_MOMENT)
         self.publisher(SupervisorDebug, topics.SUPERVISOR_DEBUG)
         self.subscribe(VehicleState, topics.VEHICLE_STATE, 'state',
@@ -39,6 +42,20 @@ class SupervisorNode(EscNode):
         self.create_service(SetBool, ENABLE_SERVICE, self.on_set_enabled)
         self.add_on_set_parameters_callback(self.on_parameters)
 
+    def build_core(self) -> None:
+        self.core = Supervisor(self.vehicle, self.config)
+
+    def reset_problem(self, request: ResetRun.Request) -> str:
+        if request.variant and request.variant not in VARIANTS:
+            return f'variant {request.variant!r} not in {VARIANTS}'
+        return ''
+
+    def apply_reset(self, request: ResetRun.Request) -> None:
+        """A reset keeps the variant in effect unless the run names one (then also the
+        parameter ``variant`` says it)."""
+        if request.variant:
+            self.set_parameters([Parameter('variant', value=request.variant)])
+
     def on_parameters(self, params) -> SetParametersResult:
         for p in params:
             if p.name == 'variant':
@@ -46,6 +63,7 @@ class SupervisorNode(EscNode):
                     return SetParametersResult(successful=False,
                                                reason=f'variant {p.value!r} not in {VARIANTS}')
                 self.core.reconfigure(variant=p.value)
+                self.config = replace(self.config, variant=p.value)
                 if p.value != 'off':
                     self.enabled_variant = p.value
                 self.get_logger().info(f'variant set to {p.value}')
@@ -54,6 +72,7 @@ class SupervisorNode(EscNode):
     def on_set_enabled(self, request: SetBool.Request, response: SetBool.Response):
         variant = self.enabled_variant if request.data else 'off'
         self.core.reconfigure(variant=variant)
+        self.config = replace(self.config, variant=variant)
         response.success = True
         response.message = f'ESC {"on" if request.data else "off"} (variant {variant})'
         self.get_logger().info(response.message)

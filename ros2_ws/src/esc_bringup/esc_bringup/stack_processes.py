@@ -1,0 +1,116 @@
+"""The stack's node processes: executables as ros2 run finds them, their command lines,
+environment and niceness, and starting the recorder and the four ESC nodes connected
+to each other before the plant starts (used by run_stack, the bus session, the bus
+tests and the benchmark)."""
+import json
+import os
+from pathlib import Path
+import subprocess
+import sys
+
+from ament_index_python.packages import get_package_prefix, get_package_share_directory
+
+from esc_bringup.graph import wait_for_graph
+from esc_bringup.process_supervisor import ProcessSupervisor
+from esc_common import topics
+from esc_plant_sim.scenario import load_scenario
+
+#: CPU niceness of the processes off the sensor -> brake critical path (the identifier's
+#: result is only used one step later; the recorder only stores)
+BACKGROUND_NICENESS = {'recorder': 10, 'tire_identifier': 5}
+#: readers each ESC output must have before the plant starts (with the recorder)
+ESC_GRAPH = {topics.absolute(topics.VEHICLE_STATE): (1, 4),
+             topics.absolute(topics.TIRE_PARAMETERS): (1, 4),
+             topics.absolute(topics.YAW_MOMENT): (1, 2),
+             topics.absolute(topics.SUPERVISOR_DEBUG): (1, 1),
+             topics.absolute(topics.BRAKE_COMMAND): (1, 1)}
+#: lockstep: the ESC nodes' input_timeout_s. The plant waits for every step's command
+#: (command_timeout_s, 1 s), so a slow input (a loaded machine, a niced identifier) must
+#: not turn into a wall-clock-dependent fallback; half the plant's timeout still gives
+#: a safe-state command before the plant gives up. Real time keeps the ECU's 0.1 s.
+LOCKSTEP_INPUT_TIMEOUT_S = 0.5
+#: every node refuses a parameter it does not declare (a misspelling in a run is an error)
+STRICT = {'strict_parameters': True}
+ESC_NODES = (('esc_estimators', 'estimator', 'estimator.yaml'),
+             ('esc_estimators', 'tire_identifier', 'tire_identifier.yaml'),
+             ('esc_supervisor', 'supervisor', 'supervisor.yaml'),
+             ('esc_coordinator', 'coordinator', 'coordinator.yaml'))
+
+
+def executable(package: str, name: str) -> str:
+    """<prefix>/lib/<package>/<name>, as ros2 run resolves it."""
+    return str(Path(get_package_prefix(package)) / 'lib' / package / name)
+
+
+def params_file(package: str, name: str) -> str:
+    return str(Path(get_package_share_directory(package)) / 'config' / name)
+
+
+def ros_args(params: dict[str, object], file: str | None = None) -> list[str]:
+    out = ['--ros-args']
+    if file:
+        out += ['--params-file', file]
+    for key, value in params.items():
+        if isinstance(value, str):
+            # YAML-quoted, so 'off' stays a string and '' is a valid empty override
+            text = "'" + value.replace("'", "''") + "'"
+        else:
+            text = json.dumps(value)
+        out += ['-p', f'{key}:={text}']
+    return out
+
+
+def node_env(domain: int) -> dict[str, str]:
+    return dict(os.environ, ROS_DOMAIN_ID=str(domain), OPENBLAS_NUM_THREADS='1',
+                OMP_NUM_THREADS='1', MKL_NUM_THREADS='1', NUMBA_NUM_THREADS='1',
+                PYTHONUNBUFFERED='1')
+
+
+def git_output(root: Path, *args: str) -> str:
+    """What ``git <args>`` prints in ``root`` ('unknown' without git or a work tree)."""
+    try:
+        return subprocess.run(['git', '-C', str(root), *args], capture_output=True,
+                              text=True, check=True).stdout.strip()
+    except (OSError, subprocess.CalledProcessError):
+        return 'unknown'
+
+
+def start_stack(sup: ProcessSupervisor, domain: int, variant: str, bag: Path,
+                extra: dict[str, dict], mode: str = 'realtime', vehicle: str | None = None
+                ) -> dict[str, dict]:
+    """The recorder and, unless ``variant`` is 'none', the four ESC nodes for the plant's
+    ``mode``, with the calibration of ``vehicle`` (None: their config's), connected to each
+    other before the plant starts; returns the parameters given to each node."""
+    env = node_env(domain)
+    node_params: dict[str, dict] = {'recorder': {'output': str(bag), **STRICT,
+                                                 **extra.get('recorder', {})}}
+    sup.start('recorder', [executable('esc_ros', 'recorder'),
+                           *ros_args(node_params['recorder'],
+                                     params_file('esc_ros', 'recorder.yaml'))], env,
+              niceness=BACKGROUND_NICENESS['recorder'])
+    if variant == 'none':
+        return node_params
+    for package, name, config in ESC_NODES:
+        params = {'use_sim_time': True, **STRICT, **({'vehicle': vehicle} if vehicle else {}),
+                  **extra.get(name, {})}
+        if mode == 'lockstep':
+            params.setdefault('input_timeout_s', LOCKSTEP_INPUT_TIMEOUT_S)
+        if name == 'supervisor':
+            params['variant'] = variant
+        node_params[name] = params
+        sup.start(name, [executable(package, name),
+                         *ros_args(params, params_file(package, config))], env,
+                  niceness=BACKGROUND_NICENESS.get(name, 0))
+    # the control chain and the recorder must be connected before step 0
+    if not wait_for_graph(domain, ESC_GRAPH, timeout=60.0):
+        print(f'[run_stack] the ESC nodes did not all connect within 60 s; logs in {sup.log_dir}',
+              file=sys.stderr)
+    return node_params
+
+
+def run_vehicles(scenario: str, overrides: dict, vehicle: str | None,
+                 plant_vehicle: str | None) -> tuple[str, str]:
+    """The ESC's and the plant's car of a run: ``vehicle`` (else the overridden
+    scenario's) for both, unless ``plant_vehicle`` gives the plant another one."""
+    vehicle = vehicle or load_scenario(scenario, overrides).vehicle
+    return vehicle, plant_vehicle or vehicle
