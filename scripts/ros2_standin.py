@@ -121,16 +121,17 @@ class ParameterClient:
     def call(self, service: str, srv_type, request):
         """The response of ``<node>/<service>``; ParamError if the node or the answer is missing."""
         return self.call_service(f'{self.target}/{service}', srv_type, request,
-                                 f'node {self.target} not found')
+                                 f'node {self.target} not found', 'node name')
 
-    def call_service(self, name: str, srv_type, request, absent: str = '', timeout: float = 0.0):
+    def call_service(self, name: str, srv_type, request, absent: str = 'service not found',
+                     check: str = 'service name', timeout: float = 0.0):
         """The response of service ``name``; ParamError if it or the answer is missing
-        (``absent`` says what that means; the answer may take ``timeout``, default the
-        client's timeout)."""
+        (``absent`` says what that means, ``check`` what to check; the answer may take
+        ``timeout``, default the client's timeout)."""
         client = self.node.create_client(srv_type, name)
         if not client.wait_for_service(timeout_sec=self.timeout):
-            raise ParamError(f'{absent or "service not found"} (no {name} service within '
-                             f'{self.timeout:g} s); check the name and ROS_DOMAIN_ID')
+            raise ParamError(f'{absent} (no {name} service within {self.timeout:g} s); '
+                             f'check the {check} and ROS_DOMAIN_ID')
         future = client.call_async(request)
         self.executor.spin_until_future_complete(future, timeout_sec=timeout or self.timeout)
         if not future.done() or future.result() is None:

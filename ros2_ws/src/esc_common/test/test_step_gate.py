@@ -47,8 +47,32 @@ def test_restarted_source_is_adopted_after_contiguous_steps_only():
 def test_reset_starts_a_new_epoch_at_step_zero():
     gate = StepGate()
     feed(gate, range(300))
-    gate.reset()
+    gate.reset(0)
     assert gate.check(0) is Verdict.ACCEPT and gate.check(1) is Verdict.ACCEPT
+
+
+def test_after_a_reset_a_late_message_of_the_old_run_cannot_start_the_new_one():
+    gate = StepGate(max_gap=50)
+    feed(gate, range(300))
+    gate.reset(0)
+    assert gate.check(299) is Verdict.REJECT          # the old run's, delivered late
+    assert gate.check(2) is Verdict.ACCEPT            # steps 0 and 1 of the new run lost
+    assert gate.check(3) is Verdict.ACCEPT and gate.last == 3
+    gate.reset(0)
+    assert gate.check(50) is Verdict.REJECT and gate.check(49) is Verdict.ACCEPT
+    gate.reset()                                      # a node started mid-run joins anywhere
+    assert gate.check(1234) is Verdict.ACCEPT
+
+
+def test_after_a_reset_secondary_inputs_of_the_old_run_are_not_stored():
+    inputs = StepInputs('sensors', keep=200)
+    for step in range(400):
+        inputs.add('sensors', step, step)
+        inputs.add('tires', step, step)
+    inputs.reset(0)
+    assert inputs.add('tires', 399, 'old') is Verdict.REJECT
+    assert inputs.add('tires', 0, 'new') is Verdict.ACCEPT
+    assert inputs.get('tires', 399) is None and inputs.get('tires', 0) == 'new'
 
 
 def test_bad_gate_parameters_are_refused():

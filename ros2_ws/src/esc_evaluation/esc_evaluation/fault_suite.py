@@ -48,7 +48,7 @@ from esc_common.config import load_config
 from esc_common.signals import BIT
 from esc_common.vehicle import load_vehicle
 from esc_coordinator.coordinator import CoordinatorConfig
-from esc_evaluation.runs import execute, vehicle_names
+from esc_evaluation.runs import execute, runner, vehicle_names
 from esc_plant_sim.scenario import load_scenario
 from esc_ros.bag_analysis import bag_series
 
@@ -276,22 +276,23 @@ def run_suite(cases: list[Case], out: Path, bus: bool = False, domain: int = 0,
     bags.mkdir(parents=True)
     coordinator = load_config(CoordinatorConfig, 'esc_coordinator', 'coordinator.yaml', 'coordinator')
     max_pressure = load_vehicle(vehicle or load_scenario(SCENARIO).vehicle).brake_max_pressure
-    clean = read(execute(SCENARIO, 'proposed', {}, bags / 'fault_free', bus, domain, vehicle,
-                         plant_vehicle))
-    clean_spins = metrics.spun_out(clean.beta, clean.vx, clean.vy)
     rows = []
-    started = time.monotonic()
-    for i, case in enumerate(cases, 1):
-        bag = execute(SCENARIO, 'proposed', {'faults': [case.fault()]}, bags / case.name, bus, domain,
-                      vehicle, plant_vehicle)
-        row = evaluate(case, read(bag), clean, coordinator, max_pressure)
-        row['misses'] = passes(row, clean_spins)
-        rows.append(row)
-        print(f'[fault_table] {i}/{len(cases)} {case.name}: '
-              f'{"pass" if not row["misses"] else ", ".join(row["misses"])} '
-              f'({time.monotonic() - started:.0f} s)', file=sys.stderr, flush=True)
-        if not keep_bags:
-            shutil.rmtree(bag)
+    with runner(bus, domain) as session:
+        clean = read(execute(SCENARIO, 'proposed', {}, bags / 'fault_free', session, vehicle,
+                             plant_vehicle))
+        clean_spins = metrics.spun_out(clean.beta, clean.vx, clean.vy)
+        started = time.monotonic()
+        for i, case in enumerate(cases, 1):
+            bag = execute(SCENARIO, 'proposed', {'faults': [case.fault()]}, bags / case.name,
+                          session, vehicle, plant_vehicle)
+            row = evaluate(case, read(bag), clean, coordinator, max_pressure)
+            row['misses'] = passes(row, clean_spins)
+            rows.append(row)
+            print(f'[fault_table] {i}/{len(cases)} {case.name}: '
+                  f'{"pass" if not row["misses"] else ", ".join(row["misses"])} '
+                  f'({time.monotonic() - started:.0f} s)', file=sys.stderr, flush=True)
+            if not keep_bags:
+                shutil.rmtree(bag)
     return rows
 
 

@@ -27,7 +27,7 @@ import numpy as np  # noqa: E402
 
 from esc_common.vehicle import GRAVITY  # noqa: E402
 from esc_evaluation import fmvss126 as f  # noqa: E402
-from esc_evaluation.runs import RunData, execute, load, vehicle_names  # noqa: E402
+from esc_evaluation.runs import RunData, execute, load, runner, vehicle_names  # noqa: E402
 from esc_plant_sim.scenario import load_scenario  # noqa: E402
 from esc_supervisor.supervisor import VARIANTS  # noqa: E402
 
@@ -97,31 +97,31 @@ def main(argv: list[str] | None = None) -> int:
     def progress(text: str) -> None:
         print(f'[fmvss126] {text}', file=sys.stderr, flush=True)
 
-    angles = []
-    for direction in ('left', 'right'):
-        progress(f'slowly increasing steer, {direction}')
-        run = load(execute(SIS, variant, {'driver.steering.direction': direction},
-                           bags / f'sis_{direction}', bus, args.domain_id, args.vehicle,
-                           args.plant_vehicle))
-        angles.append(math.degrees(f.characteristic_angle(
-            run.sensors['steering_wheel_angle'], corrected_ay(run), 50.0)))
-    a_deg = round(float(np.mean(angles)), 1)
-    amplitudes = args.amplitudes or f.amplitude_series(a_deg)
-    steer_start = load_scenario(SWD).spec['steering']['start_s']
-    results = []
-    total = 2 * len(amplitudes)
-    for direction in ('left', 'right'):
-        for amp in amplitudes:
-            progress(f'{len(results) + 1}/{total} sine with dwell {amp:.1f} deg {direction} '
-                     f'(A = {a_deg} deg)')
-            run = load(execute(SWD, variant, {'driver.steering.amplitude_deg': amp,
-                                              'driver.steering.direction': direction},
-                               bags / f'swd_{direction}_{amp:.1f}', bus, args.domain_id,
-                               args.vehicle, args.plant_vehicle))
-            result = f.evaluate_sine_with_dwell(run.time, run.sensors['steering_wheel_angle'],
-                                                run.sensors['yaw_rate'], corrected_ay(run),
-                                                amp, a_deg, steer_start)
-            results.append(result.as_dict())
+    with runner(bus, args.domain_id) as session:     # one stack for the whole series
+        angles = []
+        for direction in ('left', 'right'):
+            progress(f'slowly increasing steer, {direction}')
+            run = load(execute(SIS, variant, {'driver.steering.direction': direction},
+                               bags / f'sis_{direction}', session, args.vehicle, args.plant_vehicle))
+            angles.append(math.degrees(f.characteristic_angle(
+                run.sensors['steering_wheel_angle'], corrected_ay(run), 50.0)))
+        a_deg = round(float(np.mean(angles)), 1)
+        amplitudes = args.amplitudes or f.amplitude_series(a_deg)
+        steer_start = load_scenario(SWD).spec['steering']['start_s']
+        results = []
+        total = 2 * len(amplitudes)
+        for direction in ('left', 'right'):
+            for amp in amplitudes:
+                progress(f'{len(results) + 1}/{total} sine with dwell {amp:.1f} deg {direction} '
+                         f'(A = {a_deg} deg)')
+                run = load(execute(SWD, variant, {'driver.steering.amplitude_deg': amp,
+                                                  'driver.steering.direction': direction},
+                                   bags / f'swd_{direction}_{amp:.1f}', session, args.vehicle,
+                                   args.plant_vehicle))
+                result = f.evaluate_sine_with_dwell(run.time, run.sensors['steering_wheel_angle'],
+                                                    run.sensors['yaw_rate'], corrected_ay(run),
+                                                    amp, a_deg, steer_start)
+                results.append(result.as_dict())
     required = [r for r in results if r['responsiveness_required']]
     margins = {
         'yaw_ratio_1000': f.YAW_RATIO_1000 - max(r['yaw_ratio_1000'] for r in results),

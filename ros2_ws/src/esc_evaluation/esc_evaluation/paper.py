@@ -21,7 +21,7 @@ matplotlib.use('Agg')
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from esc_evaluation.runs import RunData, execute, load, run_metrics, vehicle_names  # noqa: E402
+from esc_evaluation.runs import RunData, execute, load, run_metrics, runner, vehicle_names  # noqa: E402
 from esc_plant_sim.scenario import load_scenario  # noqa: E402
 
 HIGH, LOW = 'paper_high_mu_turn_brake', 'paper_low_mu_slalom_brake'
@@ -143,18 +143,18 @@ def main(argv: list[str] | None = None) -> int:
     out = Path(args.out or f'results/{label}')
     out.mkdir(parents=True, exist_ok=True)
     total = sum(len(v) for v in RUNS.values())
-    runs: dict = {}
-    metrics: dict = {}
-    k = 0
-    for scenario, variants in RUNS.items():
-        runs[scenario], metrics[scenario] = {}, {}
-        for variant in variants:
-            k += 1
+    runs: dict = {scenario: {} for scenario in RUNS}
+    metrics: dict = {scenario: {} for scenario in RUNS}
+    # on the bus one stack for the car without ESC, one for every ESC variant
+    order = sorted(((s, v) for s, variants in RUNS.items() for v in variants),
+                   key=lambda run: run[1] is not None)
+    with runner(not args.offline, args.domain_id) as session:
+        for k, (scenario, variant) in enumerate(order, 1):
             name = f'{scenario}_{variant or "none"}'
             print(f'[reproduce_paper] {k}/{total} {name} ({"offline" if args.offline else "bus"})',
                   file=sys.stderr, flush=True)
-            bag = execute(scenario, variant, {}, bags / name, not args.offline, args.domain_id,
-                          args.vehicle, args.plant_vehicle)
+            bag = execute(scenario, variant, {}, bags / name, session, args.vehicle,
+                          args.plant_vehicle)
             runs[scenario][variant] = load(bag)
             metrics[scenario][variant or 'none'] = run_metrics(runs[scenario][variant])
     plot(runs[HIGH], RUNS[HIGH][:3] + ['rule_based'], out / 'fig6a_high_mu.png',

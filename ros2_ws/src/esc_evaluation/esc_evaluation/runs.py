@@ -1,13 +1,16 @@
-"""Runs for the evaluations: executed on the bus (run_stack) or offline (plant core +
-pipeline, written to a bag with the same topics), and read back from the bag. Every
-number of a report comes from a bag, not from memory."""
+"""Runs for the evaluations: executed on the bus (a series in one BusSession: the stack
+is started once and reset between runs) or offline (plant core + pipeline, written to a
+bag with the same topics), and read back from the bag. Every number of a report comes
+from a bag, not from memory."""
 import argparse
+from collections.abc import Iterator
+import contextlib
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-from esc_bringup.run_stack import run_once
+from esc_bringup.bus_session import BusSession
 from esc_common import metrics, topics
 from esc_common.validation import ConfigError
 from esc_common.vehicle import load_vehicle
@@ -46,14 +49,26 @@ def write_offline_bag(scenario: str, variant: str | None, overrides: dict, path:
                                         'vehicle': car, 'plant_vehicle': plant_vehicle or car})
 
 
-def execute(scenario: str, variant: str | None, overrides: dict, path: Path, bus: bool,
-            domain: int, vehicle: str | None = None, plant_vehicle: str | None = None) -> Path:
-    """Run and record; ``variant`` None is the car without any ESC node; ``vehicle``
-    None is the scenario's car, for the ESC and the plant; ``plant_vehicle`` gives the
-    plant another car (model mismatch)."""
-    if bus:
-        code, summary = run_once(scenario, variant or 'none', 'lockstep', path, domain, overrides,
-                                 vehicle=vehicle, plant_vehicle=plant_vehicle)
+@contextlib.contextmanager
+def runner(bus: bool, domain: int) -> Iterator[BusSession | None]:
+    """Where ``execute`` runs: a lockstep BusSession in ``domain`` (closed at the end), or
+    None for offline."""
+    if not bus:
+        yield None
+        return
+    with BusSession(domain) as session:
+        yield session
+
+
+def execute(scenario: str, variant: str | None, overrides: dict, path: Path,
+            session: BusSession | None, vehicle: str | None = None,
+            plant_vehicle: str | None = None) -> Path:
+    """Run and record, on the bus in ``session`` (None: offline); ``variant`` None is the
+    car without any ESC node; ``vehicle`` None is the scenario's car, for the ESC and the
+    plant; ``plant_vehicle`` gives the plant another car (model mismatch)."""
+    if session is not None:
+        code, summary = session.run(scenario, variant or 'none', path, overrides, vehicle,
+                                    plant_vehicle)
         if code != 0:
             raise RuntimeError(f'{scenario} / {variant}: bus run failed: {summary}')
         return path
