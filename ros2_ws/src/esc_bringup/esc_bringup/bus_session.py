@@ -122,6 +122,7 @@ class BusSession:
         self.sup.start('plant_sim', [executable('esc_plant_sim', 'plant_sim'),
                                      *ros_args(plant, params_file('esc_plant_sim', 'plant_sim.yaml'))],
                        node_env(self.domain))
+        self._reset_client()       # discovered during the run, long before the first reset
         return ''
 
     def _reset(self, run: dict, bag: Path) -> str:

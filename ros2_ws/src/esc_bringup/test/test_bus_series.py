@@ -86,6 +86,16 @@ def call_reset(env: dict, request: dict) -> tuple[int, str]:
     return done.returncode, done.stdout + done.stderr
 
 
+def call_in_process(session: BusSession, request: dict) -> tuple[int, str]:
+    """The same call from this process (no start-up time), answered as call_reset's."""
+    from esc_interfaces.srv import ResetRun
+    client = session._reset_client()
+    assert client.wait_for_service(timeout_sec=10.0)
+    future = client.call_async(ResetRun.Request(**request))
+    assert wait_until(future.done, 30)
+    return 0, repr(future.result())
+
+
 def test_resets_are_refused_with_one_line_and_change_nothing(tmp_path):
     """Plant and recorder only, in real time at 2x: a reset during the run, one with an
     old run id and one with an unknown scenario are refused; the stack then takes a
@@ -99,7 +109,8 @@ def test_resets_are_refused_with_one_line_and_change_nothing(tmp_path):
                 'summary_path': str(summary)}
         unknown = call_reset(env, {**good, 'scenario': 'no_such_scenario'})
         started = call_reset(env, good)
-        during = call_reset(env, {**good, 'run_id': 2, 'bag': str(tmp_path / 'run2')})
+        # (in-process: a command-line call could come after the 3 s run)
+        during = call_in_process(session, {**good, 'run_id': 2, 'bag': str(tmp_path / 'run2')})
         assert wait_until(summary.is_file, 30)
         old = call_reset(env, {**good, 'bag': str(tmp_path / 'run1b')})
         pids = {name: m.process.pid for name, m in session.sup.processes.items()}

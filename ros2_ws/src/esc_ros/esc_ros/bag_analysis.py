@@ -11,6 +11,9 @@ from esc_ros.conversions import stamp_ns
 
 #: the plant's DiagnosticStatus name (its summary, not a shutdown status, reports its count)
 PLANT_DIAGNOSTICS = 'esc_plant_sim: plant_sim'
+#: the messages of an ESC node's last status of a run, which carries its published counts
+#: (at process exit; at the end of a run of a series, esc_ros.esc_node)
+FINAL_REPORTS = ('shutdown', 'run end')
 
 def bag_series(bag: Path, topic: str, fields: tuple[str, ...]) -> dict[str, np.ndarray]:
     """Fields of every message on ``topic`` (plus 'step' and 'stamp' in ns) as arrays, in
@@ -40,8 +43,8 @@ def bag_summary(bag: Path) -> dict:
 
 def delivery_counts(bag: Path, plant_summary: dict) -> tuple[dict[str, int], dict[str, int]]:
     """(sent, recorded) per topic, over the publishers that said what they sent: the
-    plant's summary and each ESC node's final diagnostics ('shutdown', with
-    published[<topic>] values). /diagnostics is shared by every node, so its recorded
+    plant's summary and each ESC node's final diagnostics of the run ('shutdown' or
+    'run end', with published[<topic>] values). /diagnostics is shared by every node, so its recorded
     count is that of the reporting nodes' statuses only: a publisher that could not report
     (interrupted before its summary, killed, another stack in the domain) is left out on
     both sides instead of looking like messages the recorder received too many of."""
@@ -55,7 +58,7 @@ def delivery_counts(bag: Path, plant_summary: dict) -> tuple[dict[str, int], dic
     for _, _, msg in read_messages(bag, [topics.DIAGNOSTICS]):
         per_node.update({status.name for status in msg.status})
         for status in msg.status:
-            if status.message == 'shutdown':
+            if status.message in FINAL_REPORTS:
                 reporters.add(status.name)
                 sent.update({topics.absolute(kv.key[len('published['):-1]): int(kv.value)
                              for kv in status.values if kv.key.startswith('published[')})
