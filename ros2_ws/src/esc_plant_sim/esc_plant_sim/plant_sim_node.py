@@ -31,16 +31,12 @@ id repairs it). At the end the plant waits until every reader acknowledged
 everything, with one deadline for all publishers (ACK_DEADLINE_S): a reader that died
 without unmatching (SIGKILL: DDS notices only after its 20 s lease) cannot hold the exit.
 Live readers acknowledge within about 0.1 s because the plant's writers send a heartbeat
-every 0.1 s (WRITER_PROFILE; Fast DDS's default is 3 s, and a reader acknowledges the
-last samples only in answer to a heartbeat).
+every 0.1 s (esc_ros.ros_node.WRITER_PROFILE, every node's; Fast DDS's default is 3 s,
+and a reader acknowledges the last samples only in answer to a heartbeat).
 """
-from collections.abc import Iterator
-import contextlib
 import json
 import math
-import os
 from pathlib import Path
-import tempfile
 import time
 
 import numpy as np
@@ -80,14 +76,6 @@ ACK_DEADLINE_S = 0.5    # wall s for all readers to acknowledge everything at th
 RESET_SERVICE = 'esc/reset'
 #: the nodes a reset is forwarded to, in this order (their ~/reset services)
 RESET_NODES = ['estimator', 'tire_identifier', 'supervisor', 'coordinator', 'recorder']
-#: Fast DDS default profile of this process's writers (ROS QoS still apply on top)
-WRITER_PROFILE = """<?xml version="1.0" encoding="UTF-8" ?>
-<dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles"><profiles>
-  <data_writer profile_name="plant_sim_writer" is_default_profile="true"><times>
-    <heartbeatPeriod><sec>0</sec><nanosec>100000000</nanosec></heartbeatPeriod>
-  </times></data_writer>
-</profiles></dds>
-"""
 
 
 def mapping_parameter(name: str, text: str) -> dict | None:
@@ -562,24 +550,8 @@ class PlantSimNode(Node):
         self.timing.close()
 
 
-@contextlib.contextmanager
-def writer_profile() -> Iterator[None]:
-    """WRITER_PROFILE as this process's Fast DDS profile file while rclpy starts, unless a
-    profile file is set already (then that one counts) or XML QoS would replace the ROS QoS."""
-    if 'FASTRTPS_DEFAULT_PROFILES_FILE' in os.environ \
-            or os.environ.get('RMW_FASTRTPS_USE_QOS_FROM_XML') == '1':
-        yield
-        return
-    with tempfile.NamedTemporaryFile('w', prefix='plant_sim_dds_', suffix='.xml') as f:
-        f.write(WRITER_PROFILE)
-        f.flush()
-        os.environ['FASTRTPS_DEFAULT_PROFILES_FILE'] = f.name
-        yield
-
-
 def main(args=None) -> int:
-    with writer_profile():
-        return run_node(PlantSimNode, args, loop=lambda node, ex, stop: node.run(ex, stop))
+    return run_node(PlantSimNode, args, loop=lambda node, ex, stop: node.run(ex, stop))
 
 
 if __name__ == '__main__':

@@ -61,6 +61,35 @@ RANGE_ERROR = re.compile(r'Invalid parameter value \((?P<value>.*)\) for paramet
                          r'Min: (?P<low>[^,]+), Max: (?P<high>[^,]+), value: [^:]*: (?P<name>.+)$')
 
 
+#: Fast DDS default profile of every node's writers (ROS QoS still apply on top): a
+#: heartbeat every 0.1 s (Fast DDS's default is 3 s), so a reader acknowledges the last
+#: samples within about 0.1 s and waiting for acknowledgements (the end of a run, a
+#: node's final diagnostics) costs that, not up to 3 s
+WRITER_PROFILE = """<?xml version="1.0" encoding="UTF-8" ?>
+<dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles"><profiles>
+  <data_writer profile_name="esc_writer" is_default_profile="true"><times>
+    <heartbeatPeriod><sec>0</sec><nanosec>100000000</nanosec></heartbeatPeriod>
+  </times></data_writer>
+</profiles></dds>
+"""
+
+
+@contextlib.contextmanager
+def writer_profile() -> Iterator[None]:
+    """WRITER_PROFILE as this process's Fast DDS profile file while rclpy starts, unless a
+    profile file is set already (then that one counts) or XML QoS would replace the ROS QoS."""
+    if 'FASTRTPS_DEFAULT_PROFILES_FILE' in os.environ \
+            or os.environ.get('RMW_FASTRTPS_USE_QOS_FROM_XML') == '1':
+        yield
+        return
+    with tempfile.NamedTemporaryFile('w', prefix='esc_dds_', suffix='.xml') as f:
+        f.write(WRITER_PROFILE)
+        f.flush()
+        os.environ['FASTRTPS_DEFAULT_PROFILES_FILE'] = f.name
+        yield
+
+
+
 def message_class(type_name: str) -> type:
     """Python class of ``pkg/msg/Name`` (rosidl_runtime_py is not installable here)."""
     package, kind, name = type_name.split('/')
@@ -373,6 +402,12 @@ def run_node(factory: Callable[[StopFlag], Node], args: Sequence[str] | None = N
         return 0
     stop = StopFlag()       # before rclpy.init: a signal during start-up is not lost (and a
     stop.install()          # SIGINT inherited as ignored, e.g. in a background job, is heard)
+    with writer_profile():
+        return _run(factory, argv, ros, name, loop, stop)
+
+
+def _run(factory: Callable[[StopFlag], Node], argv: list[str], ros: RosArgs, name: str,
+         loop: Callable[[Node, SingleThreadedExecutor, StopFlag], int] | None, stop: StopFlag) -> int:
     problem = command_line_problem(ros, name) or init_rclpy(argv)
     if problem:
         return fail(name, problem)
