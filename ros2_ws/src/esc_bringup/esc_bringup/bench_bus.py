@@ -1,24 +1,34 @@
-"""Bus benchmark (JSON): the five-node stack on real DDS.
+"""Bus benchmark (JSON): the five-node stack on real DDS, against its floor.
 
 Lockstep (high-mu paper scenario, proposed ESC): latency from the plant's sensor
 publication to the brake command's arrival at the plant (median, p99), broken down per
 hop (transport into a node, processing in it), per-node processing time, and the
-real-time factor. Real time (60 s on the 100 m circle, proposed ESC): missed 20 ms
-deadlines (a brake command for step k-1 not there at tick k) and p99 period jitter.
+real-time factor. Floor: the relay stand-ins of esc_bringup.relay_floor (the stack's
+topology, topics, types and QoS, the real recorder, no ESC work) and the stack on the
+100 m circle, each ``--floor-steps`` steps, run in turn (floor, stack, floor, ...)
+``--repeats`` times; the stack's figures as ratios to the floor's (medians over the
+repeats, with their spread). Real time (60 s on the 100 m circle, proposed ESC): missed
+20 ms deadlines (a brake command for step k-1 not there at tick k) and p99 period
+jitter. The machine's load average before and after, and the stack's start-up time
+(processes started to step 0).
 
     python -m esc_bringup.bench_bus --output results/bench_bus.json
 """
 import argparse
+import json
 import os
 from pathlib import Path
+import shutil
+import sys
 import tempfile
 
 import numpy as np
 import yaml
 
+from esc_bringup.process_supervisor import ProcessSupervisor
 from esc_bringup.run_stack import run_once
-from esc_bringup.stack_processes import ESC_NODES
-from esc_common.reports import emit_json, machine
+from esc_bringup.stack_processes import ESC_NODES, executable, node_env, ros_args
+from esc_common.reports import emit_json, load_average, machine
 
 CHAIN = ('estimator', 'supervisor', 'coordinator')
 
@@ -72,6 +82,75 @@ def lockstep(work: Path, domain: int) -> dict:
     }
 
 
+def floor_run(work: Path, domain: int, steps: int) -> dict:
+    """One run of the relay floor (esc_bringup.relay_floor)."""
+    out = work / 'floor.json'
+    env = node_env(domain)
+    relay = [sys.executable, '-m', 'esc_bringup.relay_floor']
+    with ProcessSupervisor(work / 'floor_logs') as sup:
+        sup.start('recorder', [executable('esc_ros', 'recorder'),
+                               *ros_args({'output': str(work / 'floor_bag')})], env, niceness=10)
+        for _, name, _ in ESC_NODES:
+            sup.start(name, [*relay, name], env)
+        sup.start('plant', [*relay, 'plant', '--steps', str(steps), '--output', str(out)], env)
+        code = sup.wait_for('plant', 600.0)
+    if code != 0 or not out.is_file():
+        raise RuntimeError(f'relay floor failed (exit {code}); logs in {work / "floor_logs"}')
+    result = json.loads(out.read_text())
+    for path in (out, work / 'floor_bag'):
+        shutil.rmtree(path) if path.is_dir() else path.unlink()
+    return result
+
+
+def stack_run(work: Path, domain: int, steps: int) -> dict:
+    """The stack on the circle for ``steps`` steps, lockstep, as the floor measures it."""
+    timing = work / 'plant_long.csv'
+    code, summary = run_once('steady_state_circle', 'proposed', 'lockstep', work / 'bag_long',
+                             domain, {'duration': (steps - 1) * 0.02},
+                             extra={'plant_sim': {'timing_log': str(timing)}})
+    if code != 0:
+        raise RuntimeError(f'lockstep run failed: {summary}')
+    plant = read_csv(timing)
+    params = yaml.safe_load((work / 'bag_long' / 'run_parameters.yaml').read_text())['plant_summary']
+    shutil.rmtree(work / 'bag_long')
+    return {'steps': params['steps'], 'lockstep_timeouts': params['lockstep_timeouts'],
+            'real_time_factor': params['real_time_factor'],
+            'startup_s': summary.get('startup_s'),
+            'sensor_to_brake_command': stats_ms(plant['command_arrived'] - plant['sensor_published'])}
+
+
+def spread(values: list[float]) -> dict:
+    return {'median': float(np.median(values)), 'min': float(np.min(values)),
+            'max': float(np.max(values))}
+
+
+def against_floor(work: Path, domain: int, steps: int, repeats: int) -> dict:
+    """Floor and stack in turn, ``repeats`` times each; medians, spreads and ratios."""
+    floors, stacks = [], []
+    for i in range(repeats):
+        print(f'[bench_bus] floor {i + 1}/{repeats}, stack {i + 1}/{repeats} ({steps} steps each)',
+              file=sys.stderr, flush=True)
+        floors.append(floor_run(work, domain, steps))
+        stacks.append(stack_run(work, domain, steps))
+
+    def summary(runs: list[dict]) -> dict:
+        latency = [r['sensor_to_brake_command'] for r in runs]
+        return {'real_time_factor': spread([r['real_time_factor'] for r in runs]),
+                'sensor_to_brake_median_ms': spread([x['median_ms'] for x in latency]),
+                'sensor_to_brake_p99_ms': spread([x['p99_ms'] for x in latency]),
+                'lockstep_timeouts': sum(r['lockstep_timeouts'] for r in runs)}
+    floor, stack = summary(floors), summary(stacks)
+    return {'steps': steps, 'repeats': repeats, 'floor': floor, 'stack': stack,
+            'stack_startup_s': spread([r['startup_s'] for r in stacks if r.get('startup_s')] or [np.nan]),
+            'stack_over_floor': {
+                'sensor_to_brake_median': stack['sensor_to_brake_median_ms']['median']
+                / floor['sensor_to_brake_median_ms']['median'],
+                'sensor_to_brake_p99': stack['sensor_to_brake_p99_ms']['median']
+                / floor['sensor_to_brake_p99_ms']['median'],
+                'real_time_factor': stack['real_time_factor']['median']
+                / floor['real_time_factor']['median']}}
+
+
 def realtime(work: Path, domain: int, seconds: float) -> dict:
     extra = {'plant_sim': {'timing_log': str(work / 'plant_rt.csv')}}
     code, summary = run_once('steady_state_circle', 'proposed', 'realtime', work / 'bag_rt',
@@ -97,15 +176,24 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument('--output')
     parser.add_argument('--realtime-seconds', type=float, default=60.0)
+    parser.add_argument('--floor-steps', type=int, default=5000)
+    parser.add_argument('--repeats', type=int, default=3)
     parser.add_argument('--domain-id', type=int, default=int(os.environ.get('ROS_DOMAIN_ID', '0')))
     args = parser.parse_args(argv)
     work = Path(tempfile.mkdtemp(prefix='bench_bus_'))
-    report = {'benchmark': 'bus', 'machine': machine(),
+    report = {'benchmark': 'bus', 'machine': machine(), 'load_before': load_average(),
               'lockstep': lockstep(work, args.domain_id),
-              'realtime': realtime(work, args.domain_id, args.realtime_seconds)}
-    report['targets'] = {'lockstep_real_time_factor': 5.0, 'realtime_missed_deadline_percent': 0.1}
+              'against_floor': against_floor(work, args.domain_id, args.floor_steps, args.repeats),
+              'realtime': realtime(work, args.domain_id, args.realtime_seconds),
+              'load_after': load_average()}
+    floor = report['against_floor']
+    report['targets'] = {'lockstep_real_time_factor': 10.0, 'realtime_missed_deadline_percent': 0.1,
+                         'sensor_to_brake_median_over_floor': 1.5,
+                         'sensor_to_brake_p99_over_floor': 2.0}
     report['meets_targets'] = {
-        'real_time_factor_5x': report['lockstep']['real_time_factor'] >= 5.0,
+        'real_time_factor_10x': floor['stack']['real_time_factor']['median'] >= 10.0,
+        'median_within_1.5x_floor': floor['stack_over_floor']['sensor_to_brake_median'] <= 1.5,
+        'p99_within_2x_floor': floor['stack_over_floor']['sensor_to_brake_p99'] <= 2.0,
         'missed_deadlines_below_0.1_percent':
             report['realtime']['missed_deadline_percent'] <= 0.1,
     }

@@ -104,6 +104,7 @@ class BusSession:
     def _start(self, run: dict, bag: Path) -> str:
         """Start the stack with ``run`` as its run 0; '' or what went wrong."""
         self.run_id = 0
+        self._started_at = time.time()
         self.with_esc = run['variant'] != 'none'
         self.sup = ProcessSupervisor(self.work / 'logs').__enter__()
         self.node_params = start_stack(self.sup, self.domain, run['variant'], bag, self.extra,
@@ -198,6 +199,8 @@ class BusSession:
                    'deadline_misses': plant_summary.get('deadline_misses'),
                    'real_time_factor': round(plant_summary.get('real_time_factor') or 0.0, 2),
                    'published': sent, 'recorded': topic_counts(bag), 'lost_messages': lost}
+        if self.run_id == 0 and plant_summary.get('first_step_unix_s'):
+            summary['startup_s'] = round(plant_summary['first_step_unix_s'] - self._started_at, 3)
         if lost:
             print(f'[run_stack] recorder missed messages: {lost}', file=sys.stderr)
         return (1 if lost or self.interrupted else 0), summary

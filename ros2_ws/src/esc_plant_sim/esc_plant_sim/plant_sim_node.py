@@ -466,6 +466,7 @@ class PlantSimNode(Node):
         self.get_logger().info(f'peers matched {self.matched}; stepping')
         while True:
             self.state = 'running'
+            self._first_step_at = time.time()
             started = time.monotonic()
             if self.mode == 'lockstep':
                 self._run_lockstep(executor)
@@ -530,6 +531,7 @@ class PlantSimNode(Node):
             'run_id': self.run_id, 'scenario': self.plant.scenario.name,
             'vehicle': self.plant.model.vehicle.name,
             'mode': self.mode, 'faults': describe(self.plant.faults),
+            'first_step_unix_s': self._first_step_at,
             'steps': self.plant.step_index + 1, 'sim_time_s': sim,
             'wall_time_s': wall, 'real_time_factor': sim / wall if wall > 0 else None,
             'published': {**self.published, topics.DIAGNOSTICS: self.diag.count},
