@@ -1,19 +1,26 @@
 """ESC benchmark (JSON): supervisor step and its stages, the closed-form solve against
-OSQP on the identical condensed QP, and one full pipeline step.
+OSQP on the identical condensed QP and in the identical whole step, one full pipeline
+step, and the offline closed loop.
 
     python -m esc_pipeline.bench_esc --output results/bench_esc.json
 
 Inputs are the states of a closed-loop run of the high-mu paper scenario, so every stage
 is timed on the problems the ESC really solves (active steps only for the MPC stages).
+Step times are given as CPU time of the thread (``time.thread_time_ns``: what the step
+costs, whatever else the machine runs) and wall time, after one warm-up pass that is not
+counted. "Whole step with OSQP" is the supervisor's step with its closed-form solve
+replaced by warm-started OSQP on the same condensed QP (everything else identical).
 """
 import argparse
+from collections.abc import Callable
+import contextlib
 import time
 
 import numpy as np
 import osqp
 from scipy import sparse
 
-from esc_common.reports import emit_json, machine
+from esc_common.reports import emit_json, load_average, machine
 from esc_common.vehicle import load_vehicle
 from esc_pipeline.closed_loop import run_closed_loop
 from esc_pipeline.pipeline import EscPipeline
@@ -25,6 +32,26 @@ from esc_supervisor.prediction_models import AxleForces, lagged_model
 from esc_supervisor.supervisor import Supervisor
 
 SCENARIO = 'paper_high_mu_turn_brake'
+TARGETS = {'closed_form_speedup_over_osqp': 10.0, 'supervisor_p99_cpu_us': 100.0,
+           'pipeline_p99_cpu_us': 250.0, 'offline_8s_scenario_ms': 120.0}
+
+
+class Timings:
+    """Wall and thread CPU time of calls (s)."""
+
+    def __init__(self) -> None:
+        self.wall: list[float] = []
+        self.cpu: list[float] = []
+
+    def __call__(self, fn: Callable, *args):
+        c0, w0 = time.thread_time_ns(), time.perf_counter_ns()
+        out = fn(*args)
+        self.wall.append((time.perf_counter_ns() - w0) * 1e-9)
+        self.cpu.append((time.thread_time_ns() - c0) * 1e-9)
+        return out
+
+    def stats(self) -> dict:
+        return {'cpu': stats(self.cpu), 'wall': stats(self.wall)}
 
 
 def stats(samples_s: list[float]) -> dict:
@@ -33,10 +60,114 @@ def stats(samples_s: list[float]) -> dict:
             'n': int(us.size)}
 
 
-def timed(fn, *args) -> tuple[float, object]:
-    t0 = time.perf_counter()
-    out = fn(*args)
-    return time.perf_counter() - t0, out
+class OsqpSolve:
+    """mpc.solve's contract (the condensed QP's unconstrained minimiser) by OSQP, set up
+    once, then updated in place and warm started with its last solution."""
+
+    def __init__(self) -> None:
+        self.solver = None
+        self.last = None
+        self.wall = Timings()
+
+    def __call__(self, qp: mpc.CondensedQp) -> np.ndarray:
+        return self.wall(self._solve, qp)
+
+    def _solve(self, qp: mpc.CondensedQp) -> np.ndarray:
+        n = len(qp.gradient)
+        hessian = sparse.csc_matrix(np.triu(qp.hessian))
+        if self.solver is None:
+            self.solver = osqp.OSQP()
+            self.solver.setup(P=hessian, q=-qp.gradient, A=sparse.csc_matrix(np.eye(n)),
+                              l=np.full(n, -1e20), u=np.full(n, 1e20), eps_abs=1e-9, eps_rel=1e-9,
+                              polishing=False, verbose=False, warm_starting=True, max_iter=20000)
+        else:
+            self.solver.update(q=-qp.gradient, Px=hessian.data)
+            self.solver.warm_start(x=self.last)
+        self.last = self.solver.solve(False).x
+        return self.last
+
+
+@contextlib.contextmanager
+def solved_by(solve: Callable):
+    """mpc.solve replaced by ``solve`` inside the block (the supervisor calls mpc.solve)."""
+    original = mpc.solve
+    mpc.solve = solve
+    try:
+        yield
+    finally:
+        mpc.solve = original
+
+
+def supervisor_steps(vehicle, config, inputs, repeats: int) -> tuple[Timings, list[float]]:
+    """Every step of ``inputs`` ``repeats`` times after one warm-up pass; the M_z of the
+    last pass."""
+    timings = Timings()
+    for k in range(repeats + 1):
+        sup = Supervisor(vehicle, config)
+        pass_timings = Timings()
+        mz = [pass_timings(sup.step, state, tires).mz for state, tires in inputs]
+        if k:
+            timings.wall += pass_timings.wall
+            timings.cpu += pass_timings.cpu
+    return timings, mz
+
+
+def stages(vehicle, config, inputs) -> tuple[dict, dict]:
+    """Linearise, discretise, condense and solve on each active step's problem, timed alone,
+    and the closed-form solve against OSQP on the identical condensed QP."""
+    sup = Supervisor(vehicle, config)
+    timings = {k: Timings() for k in ('linearize', 'discretize', 'condense', 'solve')}
+    osqp_solve, agreement = OsqpSolve(), []
+    for state, tires in inputs:
+        sup.step(state, tires)
+        info = sup.last_info
+        if info is None or info.qp is None:
+            continue
+        _, _, lin_f, lin_r = timings['linearize'](sup._axles, state, tires)
+        forces = AxleForces(lin_f.slope, lin_r.slope, lin_f.intercept, lin_r.intercept)
+        a, b_u, w = lagged_model(sup.chassis, forces, state.vx, state.steer_angle, info.tau)
+        ad, bd, ed = timings['discretize'](zoh, a, b_u, w, sup.cfg.prediction_step)
+        n = sup.cfg.horizon
+        x0 = np.array([state.beta, state.beta_dot, state.yaw_rate, state.yaw_acceleration])
+        x_ref = np.column_stack([info.beta_d, np.zeros(n), info.r_d, np.zeros(n)])
+        q = np.array([sup.cfg.q_beta, 0.0, sup.cfg.q_yaw_rate, 0.0]) * 10 ** sup.cfg.weight_exponent
+        qp = timings['condense'](mpc.condense, ad, bd, ed, x0, x_ref, info.mz_d, q, q, sup.cfg.r_weight)
+        u = timings['solve'](mpc.solve, qp)
+        x = osqp_solve(qp)
+        agreement.append(float(np.max(np.abs(x - u)) / max(1.0, np.max(np.abs(u)))))
+    solve = stats(timings['solve'].wall)
+    osqp_stats = stats(osqp_solve.wall.wall)
+    return {k: stats(v.wall) for k, v in timings.items()}, {
+        'closed_form': solve, 'osqp_warm_started': osqp_stats,
+        'osqp_over_closed_form_median': osqp_stats['median_us'] / solve['median_us'],
+        'osqp_max_relative_difference': max(agreement) if agreement else None}
+
+
+def pipeline_steps(vehicle, repeats: int) -> Timings:
+    timings = Timings()
+    for k in range(repeats + 1):
+        plant = make_plant(SCENARIO)
+        pipeline = EscPipeline.from_config(vehicle, 'proposed')
+        pass_timings = Timings()
+        while not plant.done:
+            sample, _ = plant.sample()
+            plant.advance(pass_timings(pipeline, sample))
+        if k:
+            timings.wall += pass_timings.wall
+            timings.cpu += pass_timings.cpu
+    return timings
+
+
+def offline_run_ms(repeats: int) -> dict:
+    """Wall time of the whole offline closed loop (plant + ESC, 8 s of sim time)."""
+    run_closed_loop(SCENARIO, 'proposed')            # warm-up (numba cache, imports)
+    times = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        run_closed_loop(SCENARIO, 'proposed')
+        times.append((time.perf_counter() - t0) * 1e3)
+    return {'median_ms': float(np.median(times)), 'min_ms': float(np.min(times)),
+            'max_ms': float(np.max(times)), 'n': repeats}
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -44,81 +175,40 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument('--output')
     parser.add_argument('--repeats', type=int, default=3)
     args = parser.parse_args(argv)
+    load_before = load_average()
 
     run = run_closed_loop(SCENARIO, 'proposed')
     inputs = [(o.state, o.tires) for o in run.outputs]
     vehicle = load_vehicle(load_scenario(SCENARIO).vehicle)      # the ESC's calibration
-    pipeline_cfg = EscPipeline.from_config(vehicle, 'proposed')
+    config = EscPipeline.from_config(vehicle, 'proposed').supervisor.cfg
 
-    step_times, stages = [], {k: [] for k in ('linearize', 'discretize', 'condense', 'solve')}
-    osqp_times, agreement = [], []
-    solver = None
-    for _ in range(args.repeats):
-        sup = Supervisor(vehicle, pipeline_cfg.supervisor.cfg)
-        for state, tires in inputs:
-            dt, _ = timed(sup.step, state, tires)
-            step_times.append(dt)
-            info = sup.last_info
-            if info is None or info.qp is None:
-                continue
-            # the stages on this step's problem, timed alone
-            t_lin, lin = timed(sup._axles, state, tires)
-            _, _, lin_f, lin_r = lin
-            tires_lin = AxleForces(lin_f.slope, lin_r.slope, lin_f.intercept, lin_r.intercept)
-            a, b_u, w = lagged_model(sup.chassis, tires_lin, state.vx, state.steer_angle, info.tau)
-            t_zoh, (ad, bd, ed) = timed(zoh, a, b_u, w, sup.cfg.prediction_step)
-            n = sup.cfg.horizon
-            x0 = np.array([state.beta, state.beta_dot, state.yaw_rate, state.yaw_acceleration])
-            x_ref = np.column_stack([info.beta_d, np.zeros(n), info.r_d, np.zeros(n)])
-            q = np.array([sup.cfg.q_beta, 0.0, sup.cfg.q_yaw_rate, 0.0]) * 10 ** sup.cfg.weight_exponent
-            t_cond, qp = timed(mpc.condense, ad, bd, ed, x0, x_ref, info.mz_d, q, q, sup.cfg.r_weight)
-            t_solve, u = timed(mpc.solve, qp)
-            for key, value in zip(stages, (t_lin, t_zoh, t_cond, t_solve), strict=True):
-                stages[key].append(value)
-            # OSQP on the identical condensed QP, set up once, updated in place, warm started
-            hessian = sparse.csc_matrix(np.triu(qp.hessian))
-            if solver is None:
-                solver = osqp.OSQP()
-                solver.setup(P=hessian, q=-qp.gradient, A=sparse.csc_matrix(np.eye(n)),
-                             l=np.full(n, -1e20), u=np.full(n, 1e20), eps_abs=1e-9, eps_rel=1e-9,
-                             polishing=False, verbose=False, warm_starting=True, max_iter=20000)
-                t_osqp, result = timed(solver.solve, False)
-            else:
-                t0 = time.perf_counter()
-                solver.update(q=-qp.gradient, Px=hessian.data)
-                solver.warm_start(x=u)
-                result = solver.solve(False)
-                t_osqp = time.perf_counter() - t0
-            osqp_times.append(t_osqp)
-            agreement.append(float(np.max(np.abs(result.x - u)) / max(1.0, np.max(np.abs(u)))))
-
-    pipeline_times = []
-    for _ in range(args.repeats):
-        plant = make_plant(SCENARIO)
-        pipeline = EscPipeline.from_config(vehicle, 'proposed')
-        while not plant.done:
-            sample, _ = plant.sample()
-            dt, out = timed(pipeline, sample)
-            pipeline_times.append(dt)
-            plant.advance(out)
-
-    solve = stats(stages['solve'])
-    osqp_stats = stats(osqp_times)
+    closed_form, mz = supervisor_steps(vehicle, config, inputs, args.repeats)
+    with solved_by(OsqpSolve()):
+        with_osqp, mz_osqp = supervisor_steps(vehicle, config, inputs, args.repeats)
+    stage_stats, solve = stages(vehicle, config, inputs)
+    step = closed_form.stats()
+    step_osqp = with_osqp.stats()
     report = {
-        'benchmark': 'esc', 'scenario': SCENARIO,
-        'machine': machine(),
-        'supervisor_step': stats(step_times),
-        'supervisor_stages': {k: stats(v) for k, v in stages.items()},
-        'solve_closed_form': solve,
-        'solve_osqp_warm_started': osqp_stats,
-        'osqp_over_closed_form_median': osqp_stats['median_us'] / solve['median_us'],
-        'osqp_max_relative_difference': max(agreement) if agreement else None,
-        'pipeline_step': stats(pipeline_times),
-        'targets': {'closed_form_speedup_over_osqp': 10.0, 'pipeline_median_us': 500.0},
+        'benchmark': 'esc', 'scenario': SCENARIO, 'machine': machine(), 'load_before': load_before,
+        'supervisor_step': step,
+        'supervisor_step_with_osqp': step_osqp,
+        'whole_step_osqp_over_closed_form_median_cpu':
+            step_osqp['cpu']['median_us'] / step['cpu']['median_us'],
+        'whole_step_max_mz_difference_nm': float(np.max(np.abs(np.subtract(mz, mz_osqp)))),
+        'supervisor_stages_wall': stage_stats,
+        'solve': solve,
+        'pipeline_step': pipeline_steps(vehicle, args.repeats).stats(),
+        'offline_closed_loop_8s': offline_run_ms(args.repeats),
+        'load_after': load_average(),
+        'targets': TARGETS,
     }
     report['meets_targets'] = {
-        'closed_form_10x_faster': report['osqp_over_closed_form_median'] >= 10.0,
-        'pipeline_median_below_500us': report['pipeline_step']['median_us'] < 500.0,
+        'closed_form_10x_faster_solve': solve['osqp_over_closed_form_median'] >= 10.0,
+        'supervisor_p99_cpu_below_100us': step['cpu']['p99_us'] < TARGETS['supervisor_p99_cpu_us'],
+        'pipeline_p99_cpu_below_250us':
+            report['pipeline_step']['cpu']['p99_us'] < TARGETS['pipeline_p99_cpu_us'],
+        'offline_8s_below_120ms':
+            report['offline_closed_loop_8s']['median_ms'] <= TARGETS['offline_8s_scenario_ms'],
     }
     emit_json(report, args.output)
     return 0
