@@ -15,10 +15,13 @@ jitter. The machine's load average before and after, and the stack's start-up ti
     python -m esc_bringup.bench_bus --output results/bench_bus.json
 """
 import argparse
+from collections.abc import Iterator
+import contextlib
 import json
 import os
 from pathlib import Path
 import shutil
+import subprocess
 import sys
 import tempfile
 
@@ -27,7 +30,7 @@ import yaml
 
 from esc_bringup.process_supervisor import ProcessSupervisor
 from esc_bringup.run_stack import run_once
-from esc_bringup.stack_processes import ESC_NODES, executable, node_env, ros_args
+from esc_bringup.stack_processes import BACKGROUND_NICENESS, ESC_NODES, executable, node_env, ros_args
 from esc_common.reports import emit_json, load_average, machine
 
 CHAIN = ('estimator', 'supervisor', 'coordinator')
@@ -151,18 +154,36 @@ def against_floor(work: Path, domain: int, steps: int, repeats: int) -> dict:
                 / floor['real_time_factor']['median']}}
 
 
-def realtime(work: Path, domain: int, seconds: float) -> dict:
+@contextlib.contextmanager
+def cpu_hogs(count: int) -> Iterator[None]:
+    """``count`` processes that each keep a core busy (pure Python loops), for the block."""
+    hogs = [subprocess.Popen([sys.executable, '-c', 'while True: pass']) for _ in range(count)]
+    try:
+        yield
+    finally:
+        for hog in hogs:
+            hog.kill()
+            hog.wait()
+
+
+def realtime(work: Path, domain: int, seconds: float, hogs: int = 0,
+             niceness: dict[str, int] | None = None) -> dict:
+    """The circle in real time for ``seconds`` with ``hogs`` CPU hogs beside the stack."""
     extra = {'plant_sim': {'timing_log': str(work / 'plant_rt.csv')}}
-    code, summary = run_once('steady_state_circle', 'proposed', 'realtime', work / 'bag_rt',
-                             domain, {'duration': seconds}, extra=extra, timeout=seconds + 120)
+    with cpu_hogs(hogs):
+        code, summary = run_once('steady_state_circle', 'proposed', 'realtime', work / 'bag_rt',
+                                 domain, {'duration': seconds}, extra=extra, timeout=seconds + 120,
+                                 niceness=niceness)
     if code != 0:
         raise RuntimeError(f'real-time run failed: {summary}')
     plant = read_csv(work / 'plant_rt.csv')
     period = np.diff(plant['sensor_published'])
     params = yaml.safe_load((work / 'bag_rt' / 'run_parameters.yaml').read_text())['plant_summary']
     jitter = np.abs(period - 0.02)
+    shutil.rmtree(work / 'bag_rt')
     return {
-        'sim_seconds': seconds, 'steps': params['steps'],
+        'sim_seconds': seconds, 'steps': params['steps'], 'cpu_hogs': hogs,
+        'niceness': BACKGROUND_NICENESS if niceness is None else niceness,
         'missed_deadlines': params['deadline_misses'],
         'missed_deadline_percent': 100.0 * params['deadline_misses'] / max(1, params['steps'] - 1),
         'period_jitter_p99_ms': float(np.percentile(jitter, 99) * 1e3),
@@ -178,6 +199,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument('--realtime-seconds', type=float, default=60.0)
     parser.add_argument('--floor-steps', type=int, default=5000)
     parser.add_argument('--repeats', type=int, default=3)
+    parser.add_argument('--niceness-tradeoff', action=argparse.BooleanOptionalAction, default=True,
+                        help='also run real time under load with the recorder not niced')
     parser.add_argument('--domain-id', type=int, default=int(os.environ.get('ROS_DOMAIN_ID', '0')))
     args = parser.parse_args(argv)
     work = Path(tempfile.mkdtemp(prefix='bench_bus_'))
@@ -185,7 +208,12 @@ def main(argv: list[str] | None = None) -> int:
               'lockstep': lockstep(work, args.domain_id),
               'against_floor': against_floor(work, args.domain_id, args.floor_steps, args.repeats),
               'realtime': realtime(work, args.domain_id, args.realtime_seconds),
-              'load_after': load_average()}
+              'realtime_two_cpu_hogs': realtime(work, args.domain_id, args.realtime_seconds, 2)}
+    if args.niceness_tradeoff:
+        # the same with the recorder at the ESC's priority: what its niceness trades
+        report['realtime_two_cpu_hogs_recorder_not_niced'] = realtime(
+            work, args.domain_id, args.realtime_seconds, 2, {**BACKGROUND_NICENESS, 'recorder': 0})
+    report['load_after'] = load_average()
     floor = report['against_floor']
     report['targets'] = {'lockstep_real_time_factor': 10.0, 'realtime_missed_deadline_percent': 0.1,
                          'sensor_to_brake_median_over_floor': 1.5,
@@ -196,6 +224,9 @@ def main(argv: list[str] | None = None) -> int:
         'p99_within_2x_floor': floor['stack_over_floor']['sensor_to_brake_p99'] <= 2.0,
         'missed_deadlines_below_0.1_percent':
             report['realtime']['missed_deadline_percent'] <= 0.1,
+        'two_hogs_missed_deadlines_below_0.1_percent':
+            report['realtime_two_cpu_hogs']['missed_deadline_percent'] <= 0.1,
+        'two_hogs_no_message_lost': not report['realtime_two_cpu_hogs']['lost_messages'],
     }
     emit_json(report, args.output)
     return 0

@@ -44,8 +44,11 @@ class BusSession:
     """The stack's processes, kept for a series of runs in one ROS_DOMAIN_ID."""
 
     def __init__(self, domain: int, mode: str = 'lockstep', time_scale: float = 1.0,
-                 timeout: float = 600.0, extra: dict[str, dict] | None = None) -> None:
-        """``timeout``: wall s per run; ``extra``: parameters per node at process start."""
+                 timeout: float = 600.0, extra: dict[str, dict] | None = None,
+                 niceness: dict[str, int] | None = None) -> None:
+        """``timeout``: wall s per run; ``extra``: parameters per node at process start;
+        ``niceness``: per process (default stack_processes.BACKGROUND_NICENESS)."""
+        self.niceness = niceness
         self.domain = domain
         self.mode = mode
         self.time_scale = time_scale
@@ -108,7 +111,7 @@ class BusSession:
         self.with_esc = run['variant'] != 'none'
         self.sup = ProcessSupervisor(self.work / 'logs').__enter__()
         self.node_params = start_stack(self.sup, self.domain, run['variant'], bag, self.extra,
-                                       self.mode, run['vehicle'])
+                                       self.mode, run['vehicle'], self.niceness)
         plant = {
             'scenario': run['scenario'], 'vehicle': run['plant_vehicle'], 'mode': self.mode,
             'time_scale': self.time_scale,

@@ -27,7 +27,6 @@ import rclpy
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 
-from esc_bringup.stack_processes import ESC_GRAPH
 from esc_common import topics
 from esc_interfaces.msg import (
     BrakeCommand,
@@ -54,6 +53,12 @@ TYPES = {topics.SENSORS: SensorData, topics.VEHICLE_STATE: VehicleState,
          topics.SUPERVISOR_DEBUG: SupervisorDebug, topics.BRAKE_COMMAND: BrakeCommand,
          topics.PLANT_TRUTH: PlantTruth}
 PERIOD_NS = 20_000_000
+#: (publishers, subscribers) of each relay output before the floor plant starts
+ESC_GRAPH = {topics.absolute(topics.VEHICLE_STATE): (1, 4),
+             topics.absolute(topics.TIRE_PARAMETERS): (1, 4),
+             topics.absolute(topics.YAW_MOMENT): (1, 2),
+             topics.absolute(topics.SUPERVISOR_DEBUG): (1, 1),
+             topics.absolute(topics.BRAKE_COMMAND): (1, 1)}
 
 
 def prebuilt(topic: str):

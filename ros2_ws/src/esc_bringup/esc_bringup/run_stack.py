@@ -29,14 +29,16 @@ from esc_supervisor.supervisor import VARIANTS
 def run_once(scenario: str, variant: str, mode: str, bag: Path, domain: int,
              overrides: dict, time_scale: float = 1.0, timeout: float = 600.0,
              extra: dict[str, dict] | None = None, vehicle: str | None = None,
-             plant_vehicle: str | None = None) -> tuple[int, dict]:
+             plant_vehicle: str | None = None, niceness: dict[str, int] | None = None
+             ) -> tuple[int, dict]:
     """One run in a stack of its own (a BusSession of one run); ``variant`` 'none' starts
     no ESC node. ``vehicle`` (car name or folder; None: the scenario's) gives every ESC
     node its esc.yaml and the plant its plant.yaml; ``plant_vehicle`` (car name, folder or
     plant.yaml path) gives the plant another car (model mismatch). ``extra`` adds
-    parameters per node. The summary also has every process's exit code; a code other
-    than 0 fails the run."""
-    with BusSession(domain, mode, time_scale, timeout, extra) as session:
+    parameters per node, ``niceness`` sets each process's (default
+    stack_processes.BACKGROUND_NICENESS). The summary also has every process's exit code;
+    a code other than 0 fails the run."""
+    with BusSession(domain, mode, time_scale, timeout, extra, niceness) as session:
         code, summary = session.run(scenario, variant, bag, overrides, vehicle, plant_vehicle)
         codes = session.close()
         interrupted = session.interrupted

@@ -6,24 +6,15 @@ import json
 import os
 from pathlib import Path
 import subprocess
-import sys
 
 from ament_index_python.packages import get_package_prefix, get_package_share_directory
 
-from esc_bringup.graph import wait_for_graph
 from esc_bringup.process_supervisor import ProcessSupervisor
-from esc_common import topics
 from esc_plant_sim.scenario import load_scenario
 
 #: CPU niceness of the processes off the sensor -> brake critical path (the identifier's
 #: result is only used one step later; the recorder only stores)
 BACKGROUND_NICENESS = {'recorder': 10, 'tire_identifier': 5}
-#: readers each ESC output must have before the plant starts (with the recorder)
-ESC_GRAPH = {topics.absolute(topics.VEHICLE_STATE): (1, 4),
-             topics.absolute(topics.TIRE_PARAMETERS): (1, 4),
-             topics.absolute(topics.YAW_MOMENT): (1, 2),
-             topics.absolute(topics.SUPERVISOR_DEBUG): (1, 1),
-             topics.absolute(topics.BRAKE_COMMAND): (1, 1)}
 #: lockstep: the ESC nodes' input_timeout_s. The plant waits for every step's command
 #: (command_timeout_s, 1 s), so a slow input (a loaded machine, a niced identifier) must
 #: not turn into a wall-clock-dependent fallback; half the plant's timeout still gives
@@ -76,22 +67,29 @@ def git_output(root: Path, *args: str) -> str:
 
 
 def start_stack(sup: ProcessSupervisor, domain: int, variant: str, bag: Path,
-                extra: dict[str, dict], mode: str = 'realtime', vehicle: str | None = None
-                ) -> dict[str, dict]:
+                extra: dict[str, dict], mode: str = 'realtime', vehicle: str | None = None,
+                niceness: dict[str, int] | None = None) -> dict[str, dict]:
     """The recorder and, unless ``variant`` is 'none', the four ESC nodes for the plant's
-    ``mode``, with the calibration of ``vehicle`` (None: their config's), connected to each
-    other before the plant starts; returns the parameters given to each node."""
+    ``mode``, with the calibration of ``vehicle`` (None: their config's) and ``niceness``
+    per process (default BACKGROUND_NICENESS); returns the parameters given to each node.
+
+    No wait for the graph: every ESC node subscribes to its driving input only once its
+    outputs have all their readers (wait_for_readers, DDS matching), and the plant steps
+    only once the estimator, the coordinator and the recorder read its sensors, so step 0
+    goes out when every link of the stack, the recorder's included, is matched."""
+    niceness = BACKGROUND_NICENESS if niceness is None else niceness
     env = node_env(domain)
     node_params: dict[str, dict] = {'recorder': {'output': str(bag), **STRICT,
                                                  **extra.get('recorder', {})}}
     sup.start('recorder', [executable('esc_ros', 'recorder'),
                            *ros_args(node_params['recorder'],
                                      params_file('esc_ros', 'recorder.yaml'))], env,
-              niceness=BACKGROUND_NICENESS['recorder'])
+              niceness=niceness.get('recorder', 0))
     if variant == 'none':
         return node_params
     for package, name, config in ESC_NODES:
-        params = {'use_sim_time': True, **STRICT, **({'vehicle': vehicle} if vehicle else {}),
+        params = {'use_sim_time': True, 'wait_for_readers': True, **STRICT,
+                  **({'vehicle': vehicle} if vehicle else {}),
                   **extra.get(name, {})}
         if mode == 'lockstep':
             params.setdefault('input_timeout_s', LOCKSTEP_INPUT_TIMEOUT_S)
@@ -100,11 +98,7 @@ def start_stack(sup: ProcessSupervisor, domain: int, variant: str, bag: Path,
         node_params[name] = params
         sup.start(name, [executable(package, name),
                          *ros_args(params, params_file(package, config))], env,
-                  niceness=BACKGROUND_NICENESS.get(name, 0))
-    # the control chain and the recorder must be connected before step 0
-    if not wait_for_graph(domain, ESC_GRAPH, timeout=60.0):
-        print(f'[run_stack] the ESC nodes did not all connect within 60 s; logs in {sup.log_dir}',
-              file=sys.stderr)
+                  niceness=niceness.get(name, 0))
     return node_params
 
 

@@ -28,6 +28,17 @@ STACK_TOPICS: Final = {
     DIAGNOSTICS: 'diagnostic_msgs/msg/DiagnosticArray',
 }
 
+#: readers each ESC output has in the whole stack (its consumers and the recorder): an ESC
+#: node with wait_for_readers subscribes to its driving input only once each of its
+#: publishers has matched this many, so no output of step 0 is lost to a reader
+STACK_READERS: Final = {
+    VEHICLE_STATE: 4,          # tire_identifier, supervisor, coordinator, recorder
+    TIRE_PARAMETERS: 4,        # estimator, supervisor, coordinator, recorder
+    YAW_MOMENT: 2,             # coordinator, recorder
+    SUPERVISOR_DEBUG: 1,       # recorder
+    BRAKE_COMMAND: 2,          # plant_sim, recorder
+}
+
 #: Depth of every stack topic (reliable, keep-last). In lockstep at most one message
 #: per topic is in flight; in real time the recorder may lag a scheduling burst. 100
 #: samples = 2 s at 50 Hz of slack before a slow reader could lose anything.

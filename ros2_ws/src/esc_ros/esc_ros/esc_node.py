@@ -80,6 +80,12 @@ class EscNode(Node):
             self, 'liveness_timeout_s', float(defaults.get('liveness_timeout_s', 1.0)),
             f'wall time without a message on {driving} after which the diagnostics go to ERROR '
             '(checked every second, also before the first input)', 0.05, 600.0)
+        self.wait_for_readers = declare(
+            self, 'wait_for_readers', bool(defaults.get('wait_for_readers', False)),
+            f'subscribe to {driving} only once every publisher of this node has matched its '
+            'readers in the stack (esc_common.topics.STACK_READERS: the consumers and the '
+            'recorder; DDS matching, so no output of step 0 is lost to them); run_stack sets it')
+        self._deferred: list[tuple] = []
         self.qos = stack_qos()
         self.diag = Diagnostics(self, f'{package}: {name}')
         self.driving = driving
@@ -170,7 +176,27 @@ class EscNode(Node):
         def on_message(msg) -> None:
             if self.receive(topic, key, msg, value):
                 self.poll()
+        if key == self.driving and self.wait_for_readers:
+            self._deferred.append((msg_type, topic, on_message))
+            self._reader_timer = self.create_timer(
+                0.01, self._subscribe_when_read, clock=Clock(clock_type=ClockType.STEADY_TIME))
+            return
         self.create_subscription(msg_type, topic, on_message, self.qos)
+
+    def _readers_missing(self) -> dict[str, str]:
+        return {topic: f'{pub.get_subscription_count()}/{topics.STACK_READERS[topic]}'
+                for topic, pub in self._pubs.items()
+                if pub.get_subscription_count() < topics.STACK_READERS.get(topic, 0)}
+
+    def _subscribe_when_read(self) -> None:
+        """Create the deferred driving subscription once every output has its readers."""
+        if self._readers_missing():
+            return
+        self._reader_timer.cancel()
+        for msg_type, topic, on_message in self._deferred:
+            self.create_subscription(msg_type, topic, on_message, self.qos)
+            self.get_logger().info(f'every output matched its readers; subscribed to {topic}')
+        self._deferred.clear()
 
     def receive(self, topic: str, key: str, msg: Any,
                 value: Callable[[Any], Any] | None = None) -> bool:
@@ -211,6 +237,11 @@ class EscNode(Node):
     def _heartbeat(self) -> None:
         """Liveness: ERROR 'no input for X s' when the driving topic has been silent for
         liveness_timeout_s (published only while someone listens to /diagnostics)."""
+        if self._deferred:
+            self._last_input = time.monotonic()          # not listening yet: not silent
+            self.get_logger().info(f'waiting for the readers of its outputs (matched: '
+                                   f'{self._readers_missing()})', throttle_duration_sec=5.0)
+            return
         silent_for = time.monotonic() - self._last_input
         if silent_for < self.liveness_timeout or self.diag.pub.get_subscription_count() == 0 \
                 or not self.run_open:          # between the runs of a series: silence is normal
