@@ -5,12 +5,16 @@ The *driving* topic (the one a node produces one output per step for) goes throu
 so a corrupt counter is never adopted. Other topics are stored only when their step lies
 near the driving sequence (``keep`` behind to ``max_gap`` ahead). A resynchronisation
 (the source restarted) or :meth:`reset` starts a new epoch and drops every stored input.
-Old steps are dropped so memory stays bounded.
+Old steps are dropped so memory stays bounded: a table is cut back to its ``keep``
+newest steps whenever it holds ``TRIM_SLACK`` more (sorting once per TRIM_SLACK
+messages instead of on every one), so it never exceeds keep + TRIM_SLACK entries.
 """
 import time
 from typing import Any
 
 from esc_common.step_gate import StepGate, Verdict
+
+TRIM_SLACK = 50
 
 
 class StepInputs:
@@ -67,12 +71,10 @@ class StepInputs:
         return reference is None or -self.keep <= step - reference <= self.gate.max_gap
 
     def _trim(self, table: dict[int, Any]) -> None:
-        if len(table) > self.keep:
-            for old in sorted(table)[:len(table) - self.keep]:
-                del table[old]
-        if len(self.arrival) > self.keep:
-            for old in sorted(self.arrival)[:len(self.arrival) - self.keep]:
-                del self.arrival[old]
+        for entries in (table, self.arrival):
+            if len(entries) > self.keep + TRIM_SLACK:
+                for old in sorted(entries)[:len(entries) - self.keep]:
+                    del entries[old]
 
     def get(self, topic: str, step: int) -> Any:
         """The value of ``topic`` for ``step`` (None if it has not come)."""
@@ -85,8 +87,16 @@ class StepInputs:
         return table[max(steps)] if steps else None
 
     def pending(self) -> list[int]:
-        """Driving steps received but not yet processed, oldest first."""
-        return sorted(s for s in self.by_topic.get(self.driving, {}) if s > self.processed)
+        """Driving steps received but not yet processed, oldest first. The gate stores
+        driving steps in increasing order (ACCEPT: after the newest; REVERT: after the one
+        before the corrupt jump, which it deletes; RESYNC: into an emptied table), so they
+        are the table's last entries."""
+        out = []
+        for step in reversed(self.by_topic.get(self.driving, {})):
+            if step <= self.processed:
+                break
+            out.append(step)
+        return out[::-1]
 
     def done(self, step: int) -> None:
         """The node has produced its output for ``step``."""

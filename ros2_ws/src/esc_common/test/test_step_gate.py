@@ -2,7 +2,7 @@
 import pytest
 
 from esc_common.step_gate import StepGate, Verdict
-from esc_common.step_inputs import StepInputs
+from esc_common.step_inputs import TRIM_SLACK, StepInputs
 
 
 def feed(gate: StepGate, steps) -> list[Verdict]:
@@ -89,8 +89,28 @@ def test_inputs_keep_only_plausible_steps_and_drop_old_ones():
     assert inputs.add('sensors', 1050, 'poison') is Verdict.REJECT
     assert inputs.add('tires', 1050, 'poison') is Verdict.REJECT
     assert inputs.pending() == [] and inputs.newest('tires', 10_000) == 49
-    assert len(inputs.by_topic['sensors']) <= 20 and len(inputs.arrival) <= 20
+    assert len(inputs.by_topic['sensors']) <= 20 + TRIM_SLACK
     assert inputs.add('sensors', 50, 50) is Verdict.ACCEPT and inputs.pending() == [50]
+
+
+def test_every_table_stays_bounded_over_a_long_drive():
+    """Ten minutes at 50 Hz with every input of the coordinator, lost and late messages
+    included: no table holds more than keep + TRIM_SLACK steps."""
+    inputs = StepInputs('sensors', keep=200)
+    largest = 0
+    for k in range(30_000):
+        if k % 97 == 0:
+            continue                                  # a lost sample
+        inputs.add('sensors', k, k)
+        for topic in ('state', 'command', 'tires'):
+            inputs.add(topic, k, k)
+        if k % 13 == 0:
+            inputs.add('tires', k - 3, 'late')
+        for step in inputs.pending():
+            inputs.done(step)
+        largest = max(largest, len(inputs.arrival), *map(len, inputs.by_topic.values()))
+    assert largest <= 200 + TRIM_SLACK
+    assert inputs.get('sensors', 29_999) == 29_999 and inputs.pending() == []
 
 
 def test_inputs_resync_drops_the_old_epoch():

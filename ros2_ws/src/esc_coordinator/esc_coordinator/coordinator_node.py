@@ -56,10 +56,10 @@ class CoordinatorNode(EscNode):
         self.send(coordinator_messages(targets, sensors.header.stamp))
         self.timing.add(step, started, time.time(), self.watch.last)
         self.inputs.done(step)
-        self.report(sensors.header.stamp, step, level, message, input_age=self.inputs.age(step),
-                    esc_active=targets.esc_active,
-                    esc_pressure_bar=f'{np.max(targets.esc_pressure) / 1e5:.2f}',
-                    allocation_saturated=targets.allocation_saturated)
+        self.report(sensors.header.stamp, step, level, message, lambda: {
+            'esc_active': targets.esc_active,
+            'esc_pressure_bar': f'{np.max(targets.esc_pressure) / 1e5:.2f}',
+            'allocation_saturated': targets.allocation_saturated})
 
     def _process(self, step: int, state, command, tires, note: str) -> None:
         started = time.time()

@@ -71,11 +71,14 @@ class EstimatorNode(EscNode):
         else:
             level = OK if state.status == StateStatus.OK and not note else WARN
         message = state.status_reason or note or 'ok'
+        self.report(msg.header.stamp, step, level, message, lambda: self._values(state))
+
+    def _values(self, state) -> dict:
         memory = self.core.monitor.fault_memory()
-        self.report(msg.header.stamp, step, level, message, input_age=self.inputs.age(step),
-                    vx=f'{state.vx:.3f}', status=int(state.status),
-                    sensor_faults=state.sensor_faults, sensor_faults_latched=state.sensor_faults_latched,
-                    **({'fault_memory': json.dumps(memory)} if memory else {}))
+        return {'vx': f'{state.vx:.3f}', 'status': int(state.status),
+                'sensor_faults': state.sensor_faults,
+                'sensor_faults_latched': state.sensor_faults_latched,
+                **({'fault_memory': json.dumps(memory)} if memory else {})}
 
 
 def main(args=None) -> int:

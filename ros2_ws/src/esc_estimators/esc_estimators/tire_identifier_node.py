@@ -36,9 +36,9 @@ class TireIdentifierNode(EscNode):
         self.inputs.done(step)
         level = OK if msg.status == VehicleState.STATUS_OK else WARN
         self.report(msg.header.stamp, step, level,
-                    'ok' if level == OK else f'state not OK: {msg.status_reason}',
-                    mu=f'{tires.mu:.3f}', c_front=f'{tires.c_front:.0f}',
-                    c_rear=f'{tires.c_rear:.0f}', confidence=f'{tires.confidence:.2f}')
+                    'ok' if level == OK else f'state not OK: {msg.status_reason}', lambda: {
+                        'mu': f'{tires.mu:.3f}', 'c_front': f'{tires.c_front:.0f}',
+                        'c_rear': f'{tires.c_rear:.0f}', 'confidence': f'{tires.confidence:.2f}'})
 
 
 def main(args=None) -> int:

@@ -300,8 +300,10 @@ class EscNode(Node):
             return tires, f'tire parameters of step {wanted} missing; using step {tires.step}'
         return None, ''
 
-    def report(self, stamp, step: int, level: int, message: str, **values: Any) -> None:
-        """Diagnostics every DIAGNOSTIC_EVERY steps and whenever the level or message changes."""
+    def report(self, stamp, step: int, level: int, message: str,
+               values: Callable[[], dict[str, Any]]) -> None:
+        """Diagnostics every DIAGNOSTIC_EVERY steps and whenever the level or message
+        changes, with the node-specific ``values()`` (only built when published)."""
         changed = level != self.level or message != self.message
         if level == WARN and changed:
             self.get_logger().warn(f'step {step}: {message}', throttle_duration_sec=1.0)
@@ -313,7 +315,7 @@ class EscNode(Node):
                 'step': step, 'run_id': self.run_id, 'vehicle': self.vehicle.name,
                 'processing_time_ms': f'{1e3 * self.watch.last:.3f}',
                 'processing_time_mean_ms': f'{1e3 * self.watch.mean:.3f}',
-                'input_age_ms': f'{1e3 * values.pop("input_age", 0.0):.3f}', **values})
+                'input_age_ms': f'{1e3 * self.inputs.age(step):.3f}', **values()})
 
     def _final_report(self, message: str) -> None:
         """The run's last diagnostics, with what this node published in it (read by

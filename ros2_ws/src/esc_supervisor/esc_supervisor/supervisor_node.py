@@ -95,9 +95,9 @@ class SupervisorNode(EscNode):
             level, message = WARN, note
         else:
             level, message = OK, f'mode {command.mode.name.lower()}'
-        self.report(stamp, step, level, message, input_age=self.inputs.age(step),
-                    variant=self.core.cfg.variant, mz=f'{command.mz:.1f}',
-                    mode=command.mode.name, active=self.core.active)
+        self.report(stamp, step, level, message, lambda: {
+            'variant': self.core.cfg.variant, 'mz': f'{command.mz:.1f}',
+            'mode': command.mode.name, 'active': self.core.active})
 
 
 def main(args=None) -> int:
