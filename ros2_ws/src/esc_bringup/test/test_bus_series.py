@@ -13,6 +13,7 @@ import yaml
 
 from esc_bringup.bus_session import BusSession
 from esc_bringup.bus_testing import isolated_domain, node_env, wait_until
+from esc_bringup.run_stack import run_once
 from esc_common import topics
 from esc_pipeline.closed_loop import run_closed_loop
 from esc_ros.bag_analysis import bag_series
@@ -124,3 +125,15 @@ def test_resets_are_refused_with_one_line_and_change_nothing(tmp_path):
     assert json.loads(summary.read_text())['run_id'] == 1 and pids
     truth = bag_series(tmp_path / 'run1', topics.PLANT_TRUTH, ('vx',))
     assert truth['step'][0] == 0 and len(truth['step']) == 301
+
+
+def test_lockstep_without_esc_does_not_wait_for_commands(tmp_path):
+    """No brake-command publisher: the plant steps at once (it waited 1 s per step) and
+    the run equals the offline car without ESC."""
+    with isolated_domain() as domain:
+        code, summary = run_once(HIGH, 'none', 'lockstep', tmp_path / 'none', domain, {})
+    assert code == 0 and summary['lockstep_timeouts'] == 0 and summary['lost_messages'] == {}
+    offline = run_closed_loop(HIGH, None)
+    truth = bag_series(tmp_path / 'none', topics.PLANT_TRUTH, ('beta', 'vx'))
+    for name in ('beta', 'vx'):
+        assert np.max(np.abs(truth[name] - offline.recording.truth[name])) <= 1e-9, name

@@ -3,13 +3,25 @@ import json
 import os
 from pathlib import Path
 import platform
+import time
 from typing import Any
 
 
 def machine() -> dict[str, Any]:
-    """What the numbers were measured on."""
+    """What the numbers were measured on, and how fast it was then (speed_probe)."""
     return {'cpus': os.cpu_count(), 'processor': platform.processor() or platform.machine(),
-            'python': platform.python_version()}
+            'python': platform.python_version(), 'python_loop_5M_s': speed_probe()}
+
+
+def speed_probe() -> float:
+    """s for a fixed pure-Python workload (5 million additions): this shared machine's
+    speed drifts by a factor of 2-3 over a day, so absolute timings are read against it
+    (about 0.3 s when it is fast)."""
+    started = time.perf_counter()
+    total = 0
+    for i in range(5_000_000):
+        total += i
+    return round(time.perf_counter() - started, 3)
 
 
 def load_average() -> dict[str, float]:

@@ -2,7 +2,9 @@
 20 ms step and applies the brake command of the step.
 
 lockstep: step k+1 starts once the brake command stamped for step k has arrived, or
-    after ``command_timeout_s`` of wall time (counted; the driver's pressures are used).
+    after ``command_timeout_s`` of wall time (counted; the driver's pressures are used);
+    at once while no brake-command publisher is matched (no ESC, ``run_stack --variant
+    none``: there is nothing to wait for).
 realtime: a wall-clock timer at 50 Hz x ``time_scale`` applies the newest command; a
     command for step k-1 missing at tick k is a missed deadline, and one older than
     ``command_max_age_steps`` is dropped for the driver's pressures.
@@ -495,6 +497,10 @@ class PlantSimNode(Node):
             if self.plant.done:
                 return
             step = self.plant.step_index
+            if not self.matched[topics.BRAKE_COMMAND]:
+                executor.spin_once(timeout_sec=0.0)       # no controller: nothing to wait for
+                self.plant.advance(self._command_for(step))
+                continue
             deadline = time.monotonic() + self.command_timeout
             while step not in self._commands and time.monotonic() < deadline and not self.stop.set:
                 executor.spin_once(timeout_sec=max(0.0, deadline - time.monotonic()))
