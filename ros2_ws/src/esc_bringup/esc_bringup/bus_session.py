@@ -107,6 +107,8 @@ class BusSession:
     def _start(self, run: dict, bag: Path) -> str:
         """Start the stack with ``run`` as its run 0; '' or what went wrong."""
         self.run_id = 0
+        for stale in self.work.glob('plant_summary_*.json'):    # of a stack closed before
+            stale.unlink()
         self._started_at = time.time()
         self.with_esc = run['variant'] != 'none'
         self.sup = ProcessSupervisor(self.work / 'logs').__enter__()

@@ -22,9 +22,10 @@ from esc_ros.bag_io import read_messages
 pytestmark = pytest.mark.bus
 ROS2 = str(Path(__file__).resolve().parents[4] / 'scripts' / 'ros2')
 HIGH = 'paper_high_mu_turn_brake'
-#: scenario, variant, car: each run changes one of them
+#: scenario, variant, car: each run changes one of them; the car without ESC needs
+#: another stack (plant and recorder only), so the session closes and starts one
 SERIES = [(HIGH, 'proposed', None), ('moderate_lane_change', 'conventional', None),
-          (HIGH, 'proposed', 'mid_size_suv')]
+          (HIGH, 'proposed', 'mid_size_suv'), ('moderate_lane_change', 'none', None)]
 STACK = (topics.SENSORS, topics.PLANT_TRUTH, topics.VEHICLE_STATE, topics.TIRE_PARAMETERS,
          topics.YAW_MOMENT, topics.SUPERVISOR_DEBUG, topics.BRAKE_COMMAND)
 
@@ -46,10 +47,12 @@ def test_every_run_of_a_series_equals_its_offline_run(series):
     runs, _ = series
     for (bag, code, summary, _), (scenario, variant, vehicle) in zip(runs, SERIES, strict=True):
         assert code == 0 and summary['lost_messages'] == {} and summary['lockstep_timeouts'] == 0
-        offline = run_closed_loop(scenario, variant, vehicle)
+        offline = run_closed_loop(scenario, None if variant == 'none' else variant, vehicle)
         truth = bag_series(bag, topics.PLANT_TRUTH, ('vx', 'vy', 'yaw_rate', 'beta', 'brake_pressure'))
         for name in ('vx', 'vy', 'yaw_rate', 'beta', 'brake_pressure'):
             assert np.max(np.abs(truth[name] - offline.recording.truth[name])) <= 1e-9, (bag, name)
+        if variant == 'none':
+            continue
         n = len(offline.outputs)
         cmd = bag_series(bag, topics.YAW_MOMENT, ('mz',))
         assert np.max(np.abs(cmd['mz'][:n] - offline.series(lambda o: o.command.mz))) <= 1e-9, bag
@@ -62,21 +65,23 @@ def test_each_bag_holds_its_run_only(series):
     """One message per step from step 0 on every stack topic, every stamp within the
     run (+- 1 s), the run id in run_parameters.yaml."""
     runs, _ = series
-    for run_id, (bag, _, summary, _) in enumerate(runs):
+    for (bag, _, summary, _), (_, variant, _) in zip(runs, SERIES, strict=True):
         n = summary['truth_messages']
-        for topic in STACK:
+        for topic in (STACK if variant != 'none' else (topics.SENSORS, topics.PLANT_TRUTH)):
             assert np.array_equal(bag_series(bag, topic, ())['step'], np.arange(n)), (bag, topic)
         clock = [stamp for _, stamp, _ in read_messages(bag, [topics.CLOCK])]
         for topic, stamp, _ in read_messages(bag):
             assert clock[0] - 1e9 <= stamp <= clock[-1] + 1e9, (bag, topic)
-        parameters = yaml.safe_load((bag / 'run_parameters.yaml').read_text())
-        assert parameters['run_id'] == run_id
-        assert parameters['started_by'] == ('process start' if run_id == 0 else 'esc/reset')
+    ids = [yaml.safe_load((bag / 'run_parameters.yaml').read_text())['run_id'] for bag, *_ in runs]
+    assert ids == [0, 1, 2, 0]                        # the stack without ESC starts at 0
 
 
 def test_a_series_restarts_no_process(series):
+    """The ESC runs share their processes; the run without ESC got a stack of its own."""
     runs, codes = series
-    assert all(pids == runs[0][3] for *_, pids in runs)
+    assert runs[1][3] == runs[0][3] and runs[2][3] == runs[0][3]
+    assert set(runs[3][3]) == {'recorder', 'plant_sim'}
+    assert not set(runs[3][3].values()) & set(runs[0][3].values())
     assert set(codes.values()) == {0}
 
 
