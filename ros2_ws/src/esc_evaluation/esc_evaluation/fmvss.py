@@ -1,6 +1,6 @@
 """fmvss126: the FMVSS 126 / UN GTR 8 ESC test for one controller variant.
 
-    ros2 run esc_evaluation fmvss126 --variant proposed            # on the bus, ~4 min
+    ros2 run esc_evaluation fmvss126 --variant proposed            # on the bus, ~2 min
     ros2 run esc_evaluation fmvss126 --variant none --offline      # the car without ESC
 
 Slowly increasing steer left and right gives A (the steering-wheel angle at 0.3 g);

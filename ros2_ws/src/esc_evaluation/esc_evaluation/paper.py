@@ -1,6 +1,6 @@
 """reproduce_paper: the comparisons of Choi & Choi 2014 Sec. VII as numbers and plots.
 
-    ros2 run esc_evaluation reproduce_paper            # on the bus (lockstep), ~3 min
+    ros2 run esc_evaluation reproduce_paper            # on the bus (lockstep), ~1 min
     ros2 run esc_evaluation reproduce_paper --offline  # same topics, no ROS graph, ~30 s
 
 Runs the high-mu (turn + braking) and low-mu (slalom + braking) paper scenarios for the
