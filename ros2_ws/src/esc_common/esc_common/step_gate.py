@@ -80,6 +80,7 @@ class StepGate:
         """Start a new epoch: the next step is accepted if it lies in ``first_step ..
         first_step + max_gap - 1`` (any step for None)."""
         self.first = first_step
+        self.counts = StepCounts()
         self.last = -1
         self._recent.clear()
         self._candidate.clear()

@@ -37,6 +37,7 @@ STACK_READERS: Final = {
     YAW_MOMENT: 2,             # coordinator, recorder
     SUPERVISOR_DEBUG: 1,       # recorder
     BRAKE_COMMAND: 2,          # plant_sim, recorder
+    DIAGNOSTICS: 1,            # recorder
 }
 
 #: Depth of every stack topic (reliable, keep-last). In lockstep at most one message

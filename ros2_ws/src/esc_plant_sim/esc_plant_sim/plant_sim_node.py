@@ -3,8 +3,8 @@
 
 lockstep: step k+1 starts once the brake command stamped for step k has arrived, or
     after ``command_timeout_s`` of wall time (counted; the driver's pressures are used);
-    at once while no brake-command publisher is matched (no ESC, ``run_stack --variant
-    none``: there is nothing to wait for).
+    at once when the plant does not wait for a controller (``wait_for_controller`` false)
+    and no brake-command publisher is matched (no ESC, ``run_stack --variant none``).
 realtime: a wall-clock timer at 50 Hz x ``time_scale`` applies the newest command; a
     command for step k-1 missing at tick k is a missed deadline, and one older than
     ``command_max_age_steps`` is dropped for the driver's pressures.
@@ -76,8 +76,13 @@ from esc_ros.ros_node import (
 
 ACK_DEADLINE_S = 0.5    # wall s for all readers to acknowledge everything at the end
 RESET_SERVICE = 'esc/reset'
-#: the nodes a reset is forwarded to, in this order (their ~/reset services)
+#: the nodes a reset is forwarded to (their ~/reset and ~/end_run services)
 RESET_NODES = ['estimator', 'tire_identifier', 'supervisor', 'coordinator', 'recorder']
+#: end of a run: the nodes in the order of the control chain, each group after the one
+#: before it acknowledged its outputs, so every node has its inputs of the last step when
+#: it reports, and the recorder everything when it closes the bag (others in reset_nodes
+#: go before the recorder)
+END_RUN_ORDER = (('estimator',), ('tire_identifier', 'supervisor'), ('coordinator',))
 
 
 def mapping_parameter(name: str, text: str) -> dict | None:
@@ -287,15 +292,21 @@ class PlantSimNode(Node):
         return problem
 
     def _forward(self, kind: str, request) -> str:
-        """Call service ``kind`` of every node in reset_nodes, the ESC nodes together, then
-        the recorder (so their final diagnostics reach its bag); '' if all succeeded, else
-        the one line saying which did not."""
-        for names in ([n for n in self.reset_nodes if n != 'recorder'],
-                      [n for n in self.reset_nodes if n == 'recorder']):
-            problem = self._call(names, kind, request)
-            if problem:
-                return problem
-        return ''
+        """Call service ``kind`` of every node in reset_nodes: for ``end_run`` group by
+        group in END_RUN_ORDER, for ``reset`` the ESC nodes together; the recorder last in
+        both (so the ESC nodes' final diagnostics reach its bag). '' if all succeeded,
+        else the one line saying which did not; a failed group does not stop the later
+        ones (the recorder still closes its bag)."""
+        chained = [n for group in END_RUN_ORDER for n in group]
+        others = [n for n in self.reset_nodes if n not in chained and n != 'recorder']
+        if kind == 'end_run':
+            groups = [[n for n in group if n in self.reset_nodes] for group in END_RUN_ORDER]
+            groups.append(others)
+        else:
+            groups = [[n for n in self.reset_nodes if n != 'recorder']]
+        groups.append([n for n in self.reset_nodes if n == 'recorder'])
+        problems = [self._call(names, kind, request) for names in groups if names]
+        return '; '.join(p for p in problems if p)
 
     def _call(self, names: list[str], kind: str, request) -> str:
         missing = [n for n in names if not self._run_clients[n, kind].service_is_ready()]
@@ -497,8 +508,8 @@ class PlantSimNode(Node):
             if self.plant.done:
                 return
             step = self.plant.step_index
-            if not self.matched[topics.BRAKE_COMMAND]:
-                executor.spin_once(timeout_sec=0.0)       # no controller: nothing to wait for
+            if not self.wait_controller and not self.matched[topics.BRAKE_COMMAND]:
+                executor.spin_once(timeout_sec=0.0)       # no ESC: nothing to wait for
                 self.plant.advance(self._command_for(step))
                 continue
             deadline = time.monotonic() + self.command_timeout

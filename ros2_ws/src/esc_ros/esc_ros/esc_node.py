@@ -52,11 +52,13 @@ from esc_ros.ros_node import (
     TimingLog,
     declare,
     stack_qos,
+    take_queued,
 )
 
 DIAGNOSTIC_EVERY = 50     # steps
 HEARTBEAT_S = 1.0         # wall s between liveness checks
 ACK_WAIT_S = 2.0          # wall s the final diagnostics of a run may wait for acknowledgement
+READERS_WAIT_S = 30.0     # wall s of waiting for the outputs' readers before an ERROR line
 
 
 class EscNode(Node):
@@ -86,6 +88,8 @@ class EscNode(Node):
             'readers in the stack (esc_common.topics.STACK_READERS: the consumers and the '
             'recorder; DDS matching, so no output of step 0 is lost to them); run_stack sets it')
         self._deferred: list[tuple] = []
+        self._subscriptions_taken: list[tuple] = []      # (subscription, callback)
+        self._said_missing = False
         self.qos = stack_qos()
         self.diag = Diagnostics(self, f'{package}: {name}')
         self.driving = driving
@@ -156,6 +160,10 @@ class EscNode(Node):
         return response
 
     def _on_end_run(self, _request, response: Trigger.Response) -> Trigger.Response:
+        """The run's final report, after everything already delivered to this node has
+        been processed (the plant calls the nodes in chain order, each after the one
+        before it acknowledged its outputs, so the last step's inputs are all here)."""
+        take_queued(self._subscriptions_taken)
         if self.run_open:
             self._final_report('run end')
             self.run_open = False
@@ -178,23 +186,38 @@ class EscNode(Node):
                 self.poll()
         if key == self.driving and self.wait_for_readers:
             self._deferred.append((msg_type, topic, on_message))
+            self._waiting_since = time.monotonic()
             self._reader_timer = self.create_timer(
                 0.01, self._subscribe_when_read, clock=Clock(clock_type=ClockType.STEADY_TIME))
             return
-        self.create_subscription(msg_type, topic, on_message, self.qos)
+        self._subscribe_now(msg_type, topic, on_message)
+
+    def _subscribe_now(self, msg_type: type, topic: str, on_message: Callable[[Any], None]) -> None:
+        subscription = self.create_subscription(msg_type, topic, on_message, self.qos)
+        self._subscriptions_taken.append((subscription, on_message))
 
     def _readers_missing(self) -> dict[str, str]:
+        outputs = {**self._pubs, topics.DIAGNOSTICS: self.diag.pub}
         return {topic: f'{pub.get_subscription_count()}/{topics.STACK_READERS[topic]}'
-                for topic, pub in self._pubs.items()
+                for topic, pub in outputs.items()
                 if pub.get_subscription_count() < topics.STACK_READERS.get(topic, 0)}
 
     def _subscribe_when_read(self) -> None:
-        """Create the deferred driving subscription once every output has its readers."""
-        if self._readers_missing():
+        """Create the deferred driving subscription once every output has its readers;
+        say once, as an ERROR, what is missing after READERS_WAIT_S."""
+        missing = self._readers_missing()
+        if missing:
+            if time.monotonic() - self._waiting_since > READERS_WAIT_S and not self._said_missing:
+                self._said_missing = True
+                self.get_logger().error(
+                    f'outputs still without their readers after {READERS_WAIT_S:.0f} s (matched: '
+                    f'{missing}): not listening to {self.driving} yet; start the missing nodes '
+                    '(the recorder records every topic) or set wait_for_readers:=false')
             return
         self._reader_timer.cancel()
+        self.destroy_timer(self._reader_timer)
         for msg_type, topic, on_message in self._deferred:
-            self.create_subscription(msg_type, topic, on_message, self.qos)
+            self._subscribe_now(msg_type, topic, on_message)
             self.get_logger().info(f'every output matched its readers; subscribed to {topic}')
         self._deferred.clear()
 

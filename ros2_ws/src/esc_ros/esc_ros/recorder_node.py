@@ -16,10 +16,11 @@ loss may lose more.) ``ros2 run esc_ros bag_recover <bag>`` makes such a bag val
 
 One bag per run of a series: ``~/end_run`` (std_srvs/Trigger, called by plant_sim at
 the end of a run, after every ESC node's final diagnostics were acknowledged, so they are
-queued here ahead of the call) closes the bag; ``~/reset`` (esc_interfaces/srv/ResetRun,
-from plant_sim's ``esc/reset``) opens the next run's (closing the old one first if it is
-still open). A message that arrives while no bag is open (between two runs nothing is
-published) is counted and said in the log, once a second.
+in this node's reader queues: it takes them all first) closes the bag; ``~/reset``
+(esc_interfaces/srv/ResetRun, from plant_sim's ``esc/reset``) opens the next run's
+(closing the old one first if it is still open). A message that arrives while no bag
+is open (between two runs nothing is published) is counted and said in the log, once a
+second.
 """
 from datetime import UTC, datetime
 import json
@@ -42,6 +43,7 @@ from esc_ros.ros_node import (
     message_class,
     recorder_qos,
     run_node,
+    take_queued,
 )
 
 #: period (s, wall time) of the timer that flushes a chunk whose oldest message is FLUSH_AGE_S old
@@ -70,11 +72,14 @@ class RecorderNode(Node):
         self.create_timer(FLUSH_CHECK_S, lambda: self.bag is not None and self.bag.flush_if_due(),
                           clock=Clock(clock_type=ClockType.STEADY_TIME))
         qos = recorder_qos()
+        self._raw_subscriptions: list[tuple] = []        # (subscription, callback)
         for topic, msgtype in self.selected.items():
             name = self.resolved[topic]
-            self.create_subscription(message_class(msgtype), topic,
-                                     lambda data, name=name: self._on_message(name, data),
-                                     qos, raw=True)
+
+            def callback(data: bytes, name: str = name) -> None:
+                self._on_message(name, data)
+            self._raw_subscriptions.append((self.create_subscription(
+                message_class(msgtype), topic, callback, qos, raw=True), callback))
         self.between_runs = 0          # messages received while no bag was open
         self.create_service(ResetRun, RESET_SERVICE, self._on_reset)
         self.create_service(Trigger, END_RUN_SERVICE, self._on_end_run)
@@ -99,7 +104,10 @@ class RecorderNode(Node):
         self.bag = None
 
     def _on_end_run(self, _request, response: Trigger.Response) -> Trigger.Response:
+        """Take everything already delivered (every publisher's last messages of the run
+        were acknowledged before the plant calls this), then close the run's bag."""
         path = self.bag.path if self.bag is not None else None
+        take_queued(self._raw_subscriptions)
         self._close()
         response.success = True
         response.message = f'recorder: run {self.run_id} ' + (f'closed {path}' if path else 'was closed')
@@ -119,9 +127,16 @@ class RecorderNode(Node):
         if Path(output).exists():
             response.message = f'recorder: bag {output} exists; name another bag or delete it'
             return response
+        take_queued(self._raw_subscriptions)
         self._close()
+        try:
+            bag = self._open(output)
+        except OSError as err:
+            response.message = (f'recorder: cannot create bag {output}: {err.strerror or err}; '
+                                'name a writable directory')
+            return response
         self.run_id = request.run_id
-        self.bag = self._open(output)
+        self.bag = bag
         response.success = True
         response.message = f'recorder: run {self.run_id} -> {output}'
         return response

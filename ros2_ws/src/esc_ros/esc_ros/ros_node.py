@@ -90,6 +90,22 @@ def writer_profile() -> Iterator[None]:
 
 
 
+def take_queued(subscriptions: Sequence[tuple[Any, Callable[[Any], None]]]) -> int:
+    """Take every message already in the given subscriptions' reader queues and pass it to
+    its callback, until a whole pass takes none (outside the executor: for a service
+    callback that must see everything acknowledged before it); the number taken."""
+    taken = 0
+    while True:
+        before = taken
+        for subscription, callback in subscriptions:
+            got = subscription.handle.take_message(subscription.msg_type, subscription.raw)
+            if got is not None:
+                callback(got[0])
+                taken += 1
+        if taken == before:
+            return taken
+
+
 def message_class(type_name: str) -> type:
     """Python class of ``pkg/msg/Name`` (rosidl_runtime_py is not installable here)."""
     package, kind, name = type_name.split('/')
@@ -444,6 +460,8 @@ class TimingLog:
             self.rows.append(','.join([str(step), *(f'{v:.9f}' for v in values)]))
 
     def close(self) -> None:
+        """Write the rows (a series' runs overwrite the file: it holds the last run)."""
         if self.path and self.rows:
             with open(self.path, 'w') as f:
                 f.write(','.join(('step', *self.columns)) + '\n' + '\n'.join(self.rows) + '\n')
+        self.rows = []
