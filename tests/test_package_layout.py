@@ -49,12 +49,16 @@ ROS_FILES = {
     'esc_supervisor/esc_supervisor/supervisor_node.py',
     'esc_coordinator/esc_coordinator/coordinator_node.py',
     'esc_plant_sim/esc_plant_sim/plant_sim_node.py',
-    # launcher: waits for the node graph before a run
+    # launcher: waits for the node graph before a run; calls esc/reset for a series
     'esc_bringup/esc_bringup/graph.py',
+    'esc_bringup/esc_bringup/bus_session.py',
+    # the bus benchmark's floor: relay nodes in the stack's topology
+    'esc_bringup/esc_bringup/relay_floor.py',
     # bus tests: start real nodes (as processes or in-process) and read their topics and bags
     'esc_bringup/test/test_bus_plant.py',
     'esc_bringup/test/test_cli_errors.py',
     'esc_bringup/test/test_message_version.py',
+    'esc_bringup/test/test_bus_series.py',
     'esc_plant_sim/test/test_plant_node.py',
 }
 

@@ -133,7 +133,10 @@ def test_recorder_closes_the_bag_on_sigterm(tmp_path):
         start_node(sup, 'esc_plant_sim', 'plant_sim', domain,
                    {'scenario': 'steady_state_circle', 'mode': 'realtime', 'time_scale': 1.0},
                    'plant_sim.yaml')
+        log = tmp_path / 'logs' / 'plant_sim.log'
         assert wait_until(lambda: (bag / 'cut.mcap').exists(), 30)
+        # the cut comes 2 s into the run (discovery may take a while on a busy machine)
+        assert wait_until(lambda: 'stepping' in log.read_text(), 30)
         time.sleep(2.0)
         sup.processes['recorder'].process.send_signal(signal.SIGTERM)
         assert sup.processes['recorder'].process.wait(20) == 0

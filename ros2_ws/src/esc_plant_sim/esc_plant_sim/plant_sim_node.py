@@ -231,15 +231,19 @@ class PlantSimNode(Node):
             BrakeCommand, topics.BRAKE_COMMAND, self._on_command, qos,
             event_callbacks=SubscriptionEventCallbacks(matched=self._matched(topics.BRAKE_COMMAND)))
         self.create_service(ResetRun, RESET_SERVICE, self._on_reset)
-        # the reset's calls to the nodes: a node of its own, spun inside the service
-        # callback by its own executor (the plant's executor is busy with that callback)
-        self._reset_client_node = rclpy.create_node(
-            f'{self.get_name()}_reset_client', namespace=self.get_namespace(), context=self.context)
-        self._reset_executor = SingleThreadedExecutor(context=self.context)
-        self._reset_executor.add_node(self._reset_client_node)
-        self._run_clients = {(name, kind): self._reset_client_node.create_client(srv, f'{name}/{kind}')
-                         for name in self.reset_nodes
-                         for kind, srv in (('reset', ResetRun), ('end_run', Trigger))}
+        self._reset_client_node = None
+        if self.keep_alive:
+            # the calls to the nodes: a node of its own, spun inside the service callback
+            # by its own executor (the plant's executor is busy with that callback); only
+            # for a series, so a single run announces no extra endpoints in discovery
+            self._reset_client_node = rclpy.create_node(
+                f'{self.get_name()}_reset_client', namespace=self.get_namespace(),
+                context=self.context)
+            self._reset_executor = SingleThreadedExecutor(context=self.context)
+            self._reset_executor.add_node(self._reset_client_node)
+            self._run_clients = {
+                (name, kind): self._reset_client_node.create_client(srv, f'{name}/{kind}')
+                for name in self.reset_nodes for kind, srv in (('reset', ResetRun), ('end_run', Trigger))}
 
     # ---- reset: a new run in the same processes --------------------------------------
     def _on_reset(self, request: ResetRun.Request, response: ResetRun.Response) -> ResetRun.Response:
@@ -324,8 +328,9 @@ class PlantSimNode(Node):
         return '; '.join(refused)
 
     def destroy_node(self) -> None:
-        self._reset_executor.shutdown()
-        self._reset_client_node.destroy_node()
+        if self._reset_client_node is not None:
+            self._reset_executor.shutdown()
+            self._reset_client_node.destroy_node()
         super().destroy_node()
 
     def _start_next(self) -> None:
