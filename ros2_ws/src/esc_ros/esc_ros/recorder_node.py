@@ -48,6 +48,8 @@ from esc_ros.ros_node import (
 
 #: period (s, wall time) of the timer that flushes a chunk whose oldest message is FLUSH_AGE_S old
 FLUSH_CHECK_S = 0.1
+#: longest a stop waits for a quiet moment before closing the bag (wall s)
+DRAIN_MAX_S = 2.0
 
 
 class RecorderNode(Node):
@@ -151,9 +153,13 @@ class RecorderNode(Node):
         self.bag.write(topic, data)
 
     def finish(self, executor: SingleThreadedExecutor) -> None:
-        """Take everything still queued, then close the bag and report the counts."""
-        while time.monotonic() - self._last_message < self.drain_s:
+        """Take everything still queued (until drain_s without a message, at most
+        DRAIN_MAX_S: a publisher that keeps going must not hold the stop), then close the
+        bag and report the counts."""
+        deadline = time.monotonic() + DRAIN_MAX_S
+        while time.monotonic() - self._last_message < self.drain_s and time.monotonic() < deadline:
             executor.spin_once(timeout_sec=0.05)
+        take_queued(self._raw_subscriptions)
         self._close()
 
 
