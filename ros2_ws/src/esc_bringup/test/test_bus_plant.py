@@ -73,6 +73,9 @@ def test_lockstep_closed_loop_has_no_gaps_and_equals_offline(tmp_path):
             sent.append(msg.step)
         ctl.node.create_subscription(SensorData, topics.SENSORS, on_sensor, stack_qos())
         start_node(sup, 'esc_ros', 'recorder', domain, {'output': str(bag)})
+        # the recorder must hear this controller from its first command (the plant only
+        # waits for the recorder on its own topics)
+        assert wait_until(lambda: pub.get_subscription_count() >= 1, 30)
         # (the controller answers from this test's own process, which a loaded machine can
         # stall for a second: a longer wait keeps this a test of gaps and equality)
         start_node(sup, 'esc_plant_sim', 'plant_sim', domain,
