@@ -225,22 +225,30 @@ def param_verb(client: ParameterClient, verb: str, rest: list[str]) -> list[str]
     return ['Set parameter successful']
 
 
+def exit_code(verb: str, action) -> int:
+    """Run ``action()`` for `ros2 <verb>`: 0, or the one line of its ParamError and its
+    code (1; 2 for a malformed command), 130 on Ctrl-C."""
+    try:
+        action()
+    except ParamError as err:
+        print(f'ros2 {verb}: {err}', file=sys.stderr)
+        return err.code
+    except KeyboardInterrupt:
+        return 130
+    return 0
+
+
 def param(argv: list[str]) -> int:
     """`ros2 param list/get/set/describe <node> [name] [value]`; exit 1 with one line on
     failure (node not found, no such parameter, refused value), 2 for a malformed command."""
-    try:
+    def action() -> None:
         verb, node, rest, timeout = param_args(argv)
         client = ParameterClient(node, timeout)
         try:
             print('\n'.join(param_verb(client, verb, rest)))
         finally:
             client.close()
-    except ParamError as err:
-        print(f'ros2 param: {err}', file=sys.stderr)
-        return err.code
-    except KeyboardInterrupt:
-        return 130
-    return 0
+    return exit_code('param', action)
 
 
 # ---- ros2 service call ---------------------------------------------------------------
@@ -282,13 +290,13 @@ def filled(request, text: str):
 def service(argv: list[str]) -> int:
     """`ros2 service call <service> <type> [yaml]`, printed as ros2cli does; exit 1 with
     one line when the service or its answer is missing, 2 for a malformed command."""
-    try:
-        argv, timeout = timeout_arg(argv)
-        if len(argv) not in (3, 4) or argv[0] != 'call':
+    def action() -> None:
+        args, timeout = timeout_arg(argv)
+        if len(args) not in (3, 4) or args[0] != 'call':
             raise ParamError('usage: ros2 service call <service> <pkg/srv/Type> [<request YAML>]', 2)
-        srv_type = service_type(argv[2])
-        request = filled(srv_type.Request(), argv[3] if len(argv) == 4 else '')
-        name = argv[1] if argv[1].startswith('/') else f'/{argv[1]}'
+        srv_type = service_type(args[2])
+        request = filled(srv_type.Request(), args[3] if len(args) == 4 else '')
+        name = args[1] if args[1].startswith('/') else f'/{args[1]}'
         client = ParameterClient(name, timeout)
         try:
             print(f'requester: making request: {request}\n')
@@ -296,12 +304,7 @@ def service(argv: list[str]) -> int:
             print(f'response:\n{response}')
         finally:
             client.close()
-    except ParamError as err:
-        print(f'ros2 service: {err}', file=sys.stderr)
-        return err.code
-    except KeyboardInterrupt:
-        return 130
-    return 0
+    return exit_code('service', action)
 
 
 def main(argv: list[str]) -> int:

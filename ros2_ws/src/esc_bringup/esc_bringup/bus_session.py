@@ -61,6 +61,7 @@ class BusSession:
         self.node_params: dict[str, dict] = {}
         self.exit_codes: dict[str, int | None] = {}
         self._bags: list[Path] = []
+        self._client_node = None       # InProcessNode holding the esc/reset client
         self._client = None
 
     def __enter__(self) -> 'BusSession':
@@ -157,9 +158,9 @@ class BusSession:
         if self._client is None:
             from esc_bringup.graph import InProcessNode
             from esc_interfaces.srv import ResetRun
-            self._client = InProcessNode('bus_session', self.domain).__enter__()
-            self._client.reset = self._client.node.create_client(ResetRun, RESET_SERVICE)
-        return self._client.reset
+            self._client_node = InProcessNode('bus_session', self.domain).__enter__()
+            self._client = self._client_node.node.create_client(ResetRun, RESET_SERVICE)
+        return self._client
 
     def _broken(self) -> bool:
         return any(m.required and not m.stopping for m in self.sup.dead())
@@ -216,9 +217,9 @@ class BusSession:
         codes (also in ``exit_codes``), the logs copied into the last bag."""
         if self.sup is None:
             return self.exit_codes
-        if self._client is not None:
-            self._client.__exit__(None, None, None)
-            self._client = None
+        if self._client_node is not None:
+            self._client_node.__exit__(None, None, None)
+            self._client_node = self._client = None
         codes = {name: self.sup.stop(name) for _, name, _ in ESC_NODES if name in self.sup.processes}
         codes['recorder'] = self.sup.stop('recorder')
         if 'plant_sim' in self.sup.processes:

@@ -20,7 +20,6 @@ from pathlib import Path
 import sys
 import time
 
-from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray
 import numpy as np
 import rclpy
@@ -28,16 +27,9 @@ from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 
 from esc_common import topics
-from esc_interfaces.msg import (
-    BrakeCommand,
-    PlantTruth,
-    SensorData,
-    SupervisorDebug,
-    TireParameters,
-    VehicleState,
-    YawMomentCommand,
-)
-from esc_ros.ros_node import make_executor, stack_qos
+from esc_interfaces.msg import BrakeCommand, PlantTruth, SensorData
+from esc_ros.conversions import step_stamp
+from esc_ros.ros_node import make_executor, message_class, stack_qos
 
 #: role: (driving input, other inputs of the same step, inputs of the step before, outputs)
 ROLES = {
@@ -48,28 +40,18 @@ ROLES = {
     'coordinator': (topics.SENSORS, (topics.VEHICLE_STATE, topics.YAW_MOMENT),
                     (topics.TIRE_PARAMETERS,), (topics.BRAKE_COMMAND,)),
 }
-TYPES = {topics.SENSORS: SensorData, topics.VEHICLE_STATE: VehicleState,
-         topics.TIRE_PARAMETERS: TireParameters, topics.YAW_MOMENT: YawMomentCommand,
-         topics.SUPERVISOR_DEBUG: SupervisorDebug, topics.BRAKE_COMMAND: BrakeCommand,
-         topics.PLANT_TRUTH: PlantTruth}
 PERIOD_NS = 20_000_000
-#: (publishers, subscribers) of each relay output before the floor plant starts
-ESC_GRAPH = {topics.absolute(topics.VEHICLE_STATE): (1, 4),
-             topics.absolute(topics.TIRE_PARAMETERS): (1, 4),
-             topics.absolute(topics.YAW_MOMENT): (1, 2),
-             topics.absolute(topics.SUPERVISOR_DEBUG): (1, 1),
-             topics.absolute(topics.BRAKE_COMMAND): (1, 1)}
+
+
+def msg_type(topic: str) -> type:
+    """The message class of a stack topic."""
+    return message_class(topics.STACK_TOPICS[topic])
 
 
 def prebuilt(topic: str):
-    msg = TYPES[topic]()
-    msg.version = TYPES[topic].VERSION
+    msg = msg_type(topic)()
+    msg.version = msg.VERSION
     return msg
-
-
-def stamp(step: int) -> Time:
-    ns = step * PERIOD_NS
-    return Time(sec=ns // 1_000_000_000, nanosec=ns % 1_000_000_000)
 
 
 class Relay(Node):
@@ -79,13 +61,13 @@ class Relay(Node):
         super().__init__(role)
         self.driving, self.same_step, self.step_before, outputs = ROLES[role]
         qos = stack_qos()
-        self.pubs = [(self.create_publisher(TYPES[t], t, qos), prebuilt(t)) for t in outputs]
+        self.pubs = [(self.create_publisher(msg_type(t), t, qos), prebuilt(t)) for t in outputs]
         self.create_publisher(DiagnosticArray, topics.DIAGNOSTICS, qos)   # as every node has
         self.seen: dict[str, set[int]] = {t: set() for t in (self.driving, *self.same_step,
                                                               *self.step_before)}
         self.published: set[int] = set()
         for topic in self.seen:
-            self.create_subscription(TYPES[topic], topic,
+            self.create_subscription(msg_type(topic), topic,
                                      lambda msg, topic=topic: self.on_message(topic, msg), qos)
 
     def on_message(self, topic: str, msg) -> None:
@@ -96,7 +78,7 @@ class Relay(Node):
             if step not in self.published and self.ready(step):
                 for pub, out in self.pubs:
                     out.step = step
-                    out.header.stamp = stamp(step)
+                    out.header.stamp = step_stamp(step, PERIOD_NS)
                     pub.publish(out)
                 self.published.add(step)
                 for table in (*self.seen.values(), self.published):
@@ -126,11 +108,14 @@ class FloorPlant(Node):
         self.arrived.setdefault(msg.step, time.perf_counter())
 
     def ready(self) -> bool:
-        """Every relay and the recorder connected, as the stack is before its step 0."""
+        """Every relay and the recorder connected, as the stack is before its step 0:
+        each relay output has its readers of the stack (topics.STACK_READERS)."""
+        outputs = {t for *_, out in ROLES.values() for t in out}
         return (self.sensor_pub.get_subscription_count() >= 3
                 and self.truth_pub.get_subscription_count() >= 1
-                and all(self.count_publishers(t) >= p and self.count_subscribers(t) >= n
-                        for t, (p, n) in ESC_GRAPH.items()))
+                and all(self.count_publishers(topics.absolute(t)) >= 1
+                        and self.count_subscribers(topics.absolute(t)) >= topics.STACK_READERS[t]
+                        for t in outputs))
 
     def run(self, executor, steps: int, timeout: float = 1.0) -> dict:
         deadline = time.monotonic() + 60.0
@@ -144,7 +129,7 @@ class FloorPlant(Node):
         started = time.perf_counter()
         for k in range(steps):
             self.sensors.step = self.truth.step = k
-            self.sensors.header.stamp = self.truth.header.stamp = self.clock.clock = stamp(k)
+            self.sensors.header.stamp = self.truth.header.stamp = self.clock.clock = step_stamp(k, PERIOD_NS)
             published[k] = time.perf_counter()
             self.sensor_pub.publish(self.sensors)
             self.clock_pub.publish(self.clock)
