@@ -14,8 +14,8 @@
   <exec_depend>esc_ros</exec_depend>
   <exec_depend>esc_interfaces</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
-  <exec_depend>python3-scipy</exec_depend>
   <test_depend>python3-pytest</test_depend>
+  <test_depend>python3-scipy</test_depend>
   <test_depend>python3-osqp-pip</test_depend>
 
   <export>

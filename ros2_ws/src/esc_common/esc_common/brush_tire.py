@@ -3,20 +3,26 @@ local linearization (eq. 18-19) of an axle curve or per tire, force available un
 friction ellipse, inverse.
 
 Sign convention (ISO 8855): positive slip angle gives positive (leftward) lateral force,
-negative slip ratio (braking) gives negative longitudinal force. Scalar functions on
-floats (the hot path of the supervisor and coordinator); no numpy needed.
+negative slip ratio (braking) gives negative longitudinal force. The scalar functions are
+compiled (numba: the hot path of every ESC block, and callable from the supervisor's
+compiled maths); ``*_array`` versions take arrays.
 
 The normalised force magnitude of eq. 15 factorises as
     F(f) = mu F_z (1 - (1 - f / (3 mu F_z))^3)   for f < 3 mu F_z,  mu F_z beyond,
 which gives the slope dF/df = (1 - f / (3 mu F_z))^2 and a closed-form inverse.
 """
-from dataclasses import dataclass
 import math
+from typing import NamedTuple
+
+import numpy as np
+
+from esc_common.jit import njit
 
 #: smallest 1 + kappa used (kappa -> -1 is wheel lock; the force direction stays finite)
 MIN_ROLL = 1e-3
 
 
+@njit
 def force_magnitude(f: float, mu_fz: float) -> float:
     """Eq. 15: resultant brush force for the stiffness-weighted slip f (N)."""
     if mu_fz <= 0.0:
@@ -27,6 +33,7 @@ def force_magnitude(f: float, mu_fz: float) -> float:
     return mu_fz * (1.0 - (1.0 - u) ** 3)
 
 
+@njit
 def weighted_slip(force: float, mu_fz: float) -> float:
     """Inverse of eq. 15: the stiffness-weighted slip f that gives ``force`` (signed like
     it), f = 3 mu F_z (1 - (1 - |F| / (mu F_z))^(1/3)), the force capped at the plateau;
@@ -37,6 +44,7 @@ def weighted_slip(force: float, mu_fz: float) -> float:
     return math.copysign(3.0 * mu_fz * (1.0 - (1.0 - ratio) ** (1.0 / 3.0)), force)
 
 
+@njit
 def forces(kappa: float, tan_alpha: float, c_x: float, c_alpha: float, mu: float,
            fz: float) -> tuple[float, float]:
     """Eq. 14-17: (F_x, F_y) of one tire at slip ratio ``kappa`` and tan(slip angle)."""
@@ -50,19 +58,20 @@ def forces(kappa: float, tan_alpha: float, c_x: float, c_alpha: float, mu: float
     return total * gx / g, total * gy / g
 
 
+@njit
 def lateral_force(alpha: float, c_alpha: float, mu: float, fz: float) -> float:
     """Pure lateral brush force (kappa = 0) at slip angle ``alpha`` (rad)."""
     t = math.tan(alpha)
     return math.copysign(force_magnitude(c_alpha * abs(t), mu * fz), t)
 
 
+@njit
 def sliding_slip_angle(c_alpha: float, mu: float, fz: float) -> float:
     """Slip angle of full sliding: tan(alpha_sl) = 3 mu F_z / C_alpha."""
     return math.atan(3.0 * mu * fz / c_alpha)
 
 
-@dataclass(frozen=True)
-class Linearization:
+class Linearization(NamedTuple):
     """F_y ~= slope * alpha + intercept near alpha0 (eq. 18-19)."""
 
     slope: float       # N/rad, C_0
@@ -70,6 +79,7 @@ class Linearization:
     force: float       # N, F_y(alpha0)
 
 
+@njit
 def linearize(alpha0: float, c_alpha: float, mu: float, fz: float) -> Linearization:
     """Local slope and intercept of the lateral force curve at ``alpha0`` (eq. 18-19)."""
     t = math.tan(alpha0)
@@ -84,15 +94,17 @@ def linearize(alpha0: float, c_alpha: float, mu: float, fz: float) -> Linearizat
 SLOPE_STEP = 1e-5
 
 
-def linearize_axle(alpha_axle: float, alphas, kappas, fzs, c_x: float, c_alpha_tire: float,
-                   mu: float) -> Linearization:
+@njit
+def linearize_axle(alpha_axle: float, alphas: np.ndarray, kappas: np.ndarray, fzs: np.ndarray,
+                   c_x: float, c_alpha_tire: float, mu: float) -> Linearization:
     """Eq. 18-19 per tire, summed over an axle: each tire's combined-slip curve (eq. 14-17)
     linearised in the slip angle at its own kappa_i, alpha_i and F_z,i, so that
     F_y,axle ~= slope * alpha_axle + intercept passes through the sum of the tires' forces
     at the current slips with the sum of their slopes (the tires' slip angles differ from
     the axle's by a fixed offset over the step)."""
     slope = force = 0.0
-    for alpha, kappa, fz in zip(alphas, kappas, fzs, strict=True):
+    for i in range(len(alphas)):
+        alpha, kappa, fz = alphas[i], kappas[i], fzs[i]
         force += forces(kappa, math.tan(alpha), c_x, c_alpha_tire, mu, fz)[1]
         up = forces(kappa, math.tan(alpha + SLOPE_STEP), c_x, c_alpha_tire, mu, fz)[1]
         down = forces(kappa, math.tan(alpha - SLOPE_STEP), c_x, c_alpha_tire, mu, fz)[1]
@@ -103,26 +115,27 @@ def linearize_axle(alpha_axle: float, alphas, kappas, fzs, c_x: float, c_alpha_t
 def linear_slip_ratio(fx, c_x: float, fz, fz_static):
     """Slip ratio of a tire in its linear range, kappa = F_x / C_x(F_z), with the brush
     model's C_x growing in proportion to the load (``c_x`` at ``fz_static``); numpy-aware."""
-    import numpy as np
     return fx / (c_x * np.maximum(fz, 1.0) / fz_static)
 
 
+@njit
 def available_lateral(mu: float, fz: float, fx: float) -> float:
     """Friction ellipse: lateral force left when F_x is used, sqrt((mu F_z)^2 - F_x^2)."""
     rest = (mu * fz) ** 2 - fx * fx
     return math.sqrt(rest) if rest > 0.0 else 0.0
 
 
+@njit
 def slip_angle_for_force(force: float, c_alpha: float, mu: float, fz: float,
-                         limit: float | None = None) -> tuple[float, bool]:
+                         limit: float = math.inf) -> tuple[float, bool]:
     """Inverse of the pure lateral curve: the slip angle giving ``force``.
 
-    The force is clamped to ``limit`` (default mu F_z; pass the friction-ellipse value
+    The force is clamped to ``limit`` (at most mu F_z; pass the friction-ellipse value
     under braking). Returns (alpha, clamped). At the limit the slip angle is the one of
     full sliding, the smallest angle that delivers it.
     """
     mu_fz = mu * fz
-    cap = mu_fz if limit is None else min(limit, mu_fz)
+    cap = min(limit, mu_fz)
     if cap <= 0.0:
         return 0.0, True
     clamped = abs(force) >= cap
@@ -132,7 +145,6 @@ def slip_angle_for_force(force: float, c_alpha: float, mu: float, fz: float,
 
 def forces_array(kappa, tan_alpha, c_x, c_alpha, mu, fz):
     """Vectorised ``forces`` (numpy broadcasting over any of the arguments)."""
-    import numpy as np
     kappa = np.asarray(kappa, dtype=float)
     gx = c_x * kappa
     gy = c_alpha * np.asarray(tan_alpha, dtype=float)
@@ -145,15 +157,12 @@ def forces_array(kappa, tan_alpha, c_x, c_alpha, mu, fz):
     return scale * gx, scale * gy
 
 
-def slip_angle_for_force_array(force, c_alpha: float, mu: float, fz: float, limit: float):
-    """Vectorised ``slip_angle_for_force`` over ``force``: (alpha, clamped) arrays."""
-    import numpy as np
-    force = np.asarray(force, dtype=float)
-    mu_fz = mu * fz
-    cap = min(limit, mu_fz)
-    if cap <= 0.0:
-        return np.zeros_like(force), np.ones(force.shape, dtype=bool)
-    clamped = np.abs(force) >= cap
-    ratio = np.minimum(np.abs(force), cap) / mu_fz
-    u = 1.0 - (1.0 - ratio) ** (1.0 / 3.0)
-    return np.copysign(np.arctan(3.0 * mu_fz * u / c_alpha), force), clamped
+@njit
+def slip_angle_for_force_array(force: np.ndarray, c_alpha: float, mu: float, fz: float,
+                               limit: float) -> tuple[np.ndarray, np.ndarray]:
+    """``slip_angle_for_force`` over the array ``force``: (alpha, clamped) arrays."""
+    alpha = np.empty(force.shape[0])
+    clamped = np.empty(force.shape[0], dtype=np.bool_)
+    for i in range(force.shape[0]):
+        alpha[i], clamped[i] = slip_angle_for_force(force[i], c_alpha, mu, fz, limit)
+    return alpha, clamped

@@ -7,9 +7,8 @@ sensor and counter faults, replayed open loop through a fresh pipeline. Integer 
 scale (relative, and absolute against the field's largest magnitude in the run).
 """
 import numpy as np
-import pytest
-
 from pipeline_golden import PATH, RUNS, pipeline_for, replay, samples
+import pytest
 
 TOLERANCE = 1e-9
 EXACT = ('step', 'status', 'sensor_faults', 'sensor_faults_latched', 'sensor_faults_cross_check',

@@ -19,7 +19,7 @@ This is deliberately not the controller's brush model.
 """
 import math
 
-from esc_plant_sim.jit import njit
+from esc_common.jit import njit
 
 DEG = math.pi / 180.0
 #: Newton steps of the peak-slip solve; from u = tan(pi / 2C) three reach 1e-9 relative

@@ -8,15 +8,17 @@
   a linearization, eq. 18-19 without the lag).
 
 Both take the axle tire force as F_y = C0 alpha + F_y0 (eq. 18-19); the plain linear tire
-of eq. 3-4 is the special case F_y0 = 0, C0 = C.
+of eq. 3-4 is the special case F_y0 = 0, C0 = C. Compiled (numba); the parameters are
+named tuples so compiled code takes them as they are.
 """
-from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
+from esc_common.jit import njit
 
-@dataclass(frozen=True)
-class AxleForces:
+
+class AxleForces(NamedTuple):
     """Axle lateral force model F_y = slope * alpha + intercept, front and rear."""
 
     c_front: float
@@ -25,14 +27,14 @@ class AxleForces:
     fy_rear0: float = 0.0
 
 
-@dataclass(frozen=True)
-class Chassis:
+class Chassis(NamedTuple):
     mass: float
     yaw_inertia: float
     lf: float
     lr: float
 
 
+@njit
 def lagged_model(ch: Chassis, tires: AxleForces, vx: float, delta: float, tau: float
                  ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(A, B_u, w) of eq. 20 with w = B_s0 delta + E_add."""
@@ -53,6 +55,7 @@ def lagged_model(ch: Chassis, tires: AxleForces, vx: float, delta: float, tau: f
     return a, b_u, b_s * delta + e_add
 
 
+@njit
 def bicycle_model(ch: Chassis, tires: AxleForces, vx: float, delta: float
                   ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(A, B_u, w) of the plain bicycle model (eq. 1-2), state [beta, r]."""

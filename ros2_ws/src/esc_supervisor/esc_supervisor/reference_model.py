@@ -7,12 +7,14 @@ Its state [beta_ref, r_ref] is advanced every control step by the
 driver's steering and the current v_x and never reset to the measured state (were it
 reset, r_d ~ r and the MPC would do nothing). The N desired yaw rates over the horizon
 are predicted from that state holding the current steering and v_x, then truncated by
-the friction limit (eq. 21): |r_d| <= (F_yf,max + F_yr,max) / (m v_x).
+the friction limit (eq. 21): |r_d| <= (F_yf,max + F_yr,max) / (m v_x). The model's
+maths is compiled (numba).
 """
-import math
 
 import numpy as np
 
+from esc_common.jit import njit
+from esc_common.small_linalg import matvec
 from esc_supervisor.discretization import zoh
 from esc_supervisor.prediction_models import AxleForces, Chassis, bicycle_model
 
@@ -34,33 +36,39 @@ class ReferenceModel:
 
     def advance(self, delta: float, vx: float) -> np.ndarray:
         """Move the reference car one control period; returns [beta_ref, r_ref]."""
-        a, b_u, w = bicycle_model(self.chassis, self.tires, vx, delta)
-        ad, _, ed = zoh(a, b_u, w, self.period)
-        self.state = ad @ self.state + ed
+        self.state = _advance(self.chassis, self.tires, self.state, delta, vx, self.period)
         return self.state
 
     def predict(self, delta: float, vx: float, tp: float, n_steps: int,
                 r_limit: float) -> tuple[np.ndarray, np.ndarray]:
         """(r_d, beta_ref) at steps 1..N of t_p from the current reference state, r_d
         truncated to +-r_limit (eq. 21)."""
-        a, b_u, w = bicycle_model(self.chassis, self.tires, vx, delta)
-        ad, _, ed = zoh(a, b_u, w, tp)
-        x = self.state.copy()
-        out = np.zeros((n_steps, 2))
-        for k in range(n_steps):
-            x = ad @ x + ed
-            out[k] = x
-        r_d = np.clip(out[:, 1], -r_limit, r_limit)
-        return r_d, out[:, 0]
+        return _predict(self.chassis, self.tires, self.state, delta, vx, tp, n_steps, r_limit)
+
+
+@njit
+def _advance(chassis: Chassis, tires: AxleForces, state: np.ndarray, delta: float, vx: float,
+             period: float) -> np.ndarray:
+    a, b_u, w = bicycle_model(chassis, tires, vx, delta)
+    ad, _, ed = zoh(a, b_u, w, period)
+    return matvec(ad, state) + ed
+
+
+@njit
+def _predict(chassis: Chassis, tires: AxleForces, state: np.ndarray, delta: float, vx: float,
+             tp: float, n_steps: int, r_limit: float) -> tuple[np.ndarray, np.ndarray]:
+    a, b_u, w = bicycle_model(chassis, tires, vx, delta)
+    ad, _, ed = zoh(a, b_u, w, tp)
+    x = state.copy()
+    r_d = np.empty(n_steps)
+    beta = np.empty(n_steps)
+    for k in range(n_steps):
+        x = matvec(ad, x) + ed
+        beta[k] = x[0]
+        r_d[k] = min(max(x[1], -r_limit), r_limit)
+    return r_d, beta
 
 
 def yaw_rate_limit(fy_front_max: float, fy_rear_max: float, mass: float, vx: float) -> float:
     """Eq. 21: the largest yaw rate the available lateral force can sustain at v_x."""
     return (fy_front_max + fy_rear_max) / (mass * max(vx, 1e-3))
-
-
-def sign_or_steer(r_d: float, delta: float) -> float:
-    """Turn direction: the sign of r_d, or of the steering when r_d is zero."""
-    if r_d != 0.0:
-        return math.copysign(1.0, r_d)
-    return math.copysign(1.0, delta) if delta != 0.0 else 1.0

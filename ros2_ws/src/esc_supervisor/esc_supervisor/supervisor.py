@@ -47,9 +47,9 @@ from esc_common.signals import Mode, Saturation, StateEstimate, StateStatus, Tir
 from esc_common.vehicle import VehicleParams
 from esc_supervisor import desired_states as ds
 from esc_supervisor import mpc
-from esc_supervisor.discretization import zoh
-from esc_supervisor.prediction_models import AxleForces, Chassis, bicycle_model, lagged_model
-from esc_supervisor.reference_model import ReferenceModel, sign_or_steer, yaw_rate_limit
+from esc_supervisor.horizon_qp import horizon_qp
+from esc_supervisor.prediction_models import AxleForces, Chassis
+from esc_supervisor.reference_model import ReferenceModel, yaw_rate_limit
 
 VARIANTS = ('proposed', 'conventional', 'lag_only', 'betad_only', 'rule_based', 'off')
 
@@ -222,9 +222,8 @@ class Supervisor:
         n = cfg.horizon
         r_d, beta_ref_path = self.reference.predict(delta, vx, cfg.prediction_step, n, r_limit)
         case = ds.saturation_case(front, rear, cfg.saturation_threshold)
-        direction = np.where(r_d != 0.0, np.sign(r_d), sign_or_steer(0.0, delta))
-        d = ds.desired(case, r_d, direction, vx, delta, self.v.mass, self.v.lf, self.v.lr,
-                       front, rear, beta_ref_path)
+        d = ds.desired(case, r_d, vx, delta, self.v.mass, self.v.lf, self.v.lr, front, rear,
+                       beta_ref_path)
         beta_d, mz_d, clamped = d.beta, d.mz, d.clamped
         tau = max(self.v.relaxation_length / vx, cfg.min_tau)
         info = StepInfo(r_d, beta_d, mz_d, case, front, rear, lin_f, lin_r, tau)
@@ -310,27 +309,17 @@ class Supervisor:
     def _mpc(self, s: StateEstimate, design: Design, info: StepInfo) -> float:
         cfg = self.cfg
         scale = 10.0 ** cfg.weight_exponent
-        q_beta = cfg.q_beta * scale if design.track_beta else 0.0
-        q_r = cfg.q_yaw_rate * scale
         if design.linearized:
             tires = AxleForces(info.linear_front.slope, info.linear_rear.slope,
                                info.linear_front.intercept, info.linear_rear.intercept)
         else:
-            tires = AxleForces(info.front.c, info.rear.c)
-        n = cfg.horizon
-        if design.lagged:
-            a, b_u, w = lagged_model(self.chassis, tires, s.vx, s.steer_angle, info.tau)
-            x0 = np.array([s.beta, s.beta_dot, s.yaw_rate, s.yaw_acceleration])
-            x_ref = np.column_stack([info.beta_d, np.zeros(n), info.r_d, np.zeros(n)])
-            q = np.array([q_beta, 0.0, q_r, 0.0])
-        else:
-            a, b_u, w = bicycle_model(self.chassis, tires, s.vx, s.steer_angle)
-            x0 = np.array([s.beta, s.yaw_rate])
-            x_ref = np.column_stack([info.beta_d, info.r_d])
-            q = np.array([q_beta, q_r])
-        ad, bd, ed = zoh(a, b_u, w, cfg.prediction_step)
-        u_ref = info.mz_d if design.desired_input else np.zeros(n)
-        qp = mpc.condense(ad, bd, ed, x0, x_ref, u_ref, q, q, cfg.r_weight)
+            tires = AxleForces(info.front.c, info.rear.c, 0.0, 0.0)
+        u_ref = info.mz_d if design.desired_input else np.zeros_like(info.mz_d)
+        qp = mpc.CondensedQp(*horizon_qp(
+            design.lagged, self.chassis, tires, s.vx, s.steer_angle, info.tau,
+            cfg.prediction_step, s.beta, s.beta_dot, s.yaw_rate, s.yaw_acceleration,
+            info.beta_d, info.r_d, u_ref, cfg.q_beta * scale if design.track_beta else 0.0,
+            cfg.q_yaw_rate * scale, cfg.r_weight))
         u = mpc.solve(qp)
         info.qp, info.u = qp, u
         return float(u[0])

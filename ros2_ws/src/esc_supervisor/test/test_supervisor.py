@@ -39,7 +39,7 @@ def test_understeer_desired_states_follow_eq_22():
     rear = ds.AxleState(force=3000.0, force_max=5000.0, c=100000.0, mu=0.85, fz=6000.0)
     assert ds.saturation_case(front, rear, 0.9) is ds.Case.UNDERSTEER
     m, vx, r_d = 1530.0, 20.0, 0.3
-    d = ds.desired(ds.Case.UNDERSTEER, np.array([r_d]), np.array([1.0]), vx, 0.05, m, 1.11, 1.67,
+    d = ds.desired(ds.Case.UNDERSTEER, np.array([r_d]), vx, 0.05, m, 1.11, 1.67,
                    front, rear, np.array([0.0]))
     f_rear = m * vx * r_d - 7200.0
     alpha_r, _ = brush_tire.slip_angle_for_force(f_rear, 100000.0, 0.85, 6000.0)
@@ -53,7 +53,7 @@ def test_oversteer_desired_states_follow_eq_23_and_clamp():
     assert ds.saturation_case(front, rear, 0.9) is ds.Case.OVERSTEER
     m, vx, delta = 1530.0, 20.0, 0.04
     r_d = np.array([0.3, 0.9])           # the second asks more than the front can give
-    d = ds.desired(ds.Case.OVERSTEER, r_d, np.ones(2), vx, delta, m, 1.11, 1.67, front, rear,
+    d = ds.desired(ds.Case.OVERSTEER, r_d, vx, delta, m, 1.11, 1.67, front, rear,
                    np.zeros(2))
     f_front = m * vx * 0.3 - 5000.0
     alpha_f, _ = brush_tire.slip_angle_for_force(f_front, 110000.0, 0.85, 9000.0, 7000.0)
@@ -71,10 +71,10 @@ def test_force_at_the_limit_is_not_clamped():
     m, vx = 1530.0, 20.0
     limit = (front.force_max + rear.force_max) / (m * vx)
     for r_d in (limit * (1.0 - 1e-15), limit, limit * (1.0 + 1e-15)):
-        d = ds.desired(ds.Case.UNDERSTEER, np.array([r_d]), np.array([1.0]), vx, 0.05, m, 1.11,
+        d = ds.desired(ds.Case.UNDERSTEER, np.array([r_d]), vx, 0.05, m, 1.11,
                        1.67, front, rear, np.array([0.0]))
         assert not d.clamped
-    d = ds.desired(ds.Case.UNDERSTEER, np.array([1.01 * limit]), np.array([1.0]), vx, 0.05, m,
+    d = ds.desired(ds.Case.UNDERSTEER, np.array([1.01 * limit]), vx, 0.05, m,
                    1.11, 1.67, front, rear, np.array([0.0]))
     assert d.clamped
 
@@ -83,7 +83,7 @@ def test_neither_case_uses_the_reference_model():
     front = ds.AxleState(1000.0, 7000.0, 110000.0, 0.85, 9000.0)
     rear = ds.AxleState(1000.0, 5000.0, 100000.0, 0.85, 6000.0)
     assert ds.saturation_case(front, rear, 0.9) is ds.Case.NEITHER
-    d = ds.desired(ds.Case.NEITHER, np.array([0.1]), np.ones(1), 20.0, 0.01, 1530.0, 1.11, 1.67,
+    d = ds.desired(ds.Case.NEITHER, np.array([0.1]), 20.0, 0.01, 1530.0, 1.11, 1.67,
                    front, rear, np.array([-0.01]))
     assert d.beta[0] == -0.01 and d.mz[0] == 0.0
 

@@ -8,7 +8,6 @@ field's largest magnitude in the run, so that zero crossings compare fairly).
 """
 import numpy as np
 import pytest
-
 from supervisor_golden import CONFIGS, OUTPUT_FIELDS, PATH, RUNS, inputs, replay, supervisor_for
 
 EXACT = ('step', 'mode', 'saturation')
