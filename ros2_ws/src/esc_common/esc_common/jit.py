@@ -1,11 +1,52 @@
 """The JIT used for the hot paths: the plant's integration and the ESC cores' small maths.
 
-numba compiles scalar and small-array functions to machine code (cached on disk beside
-the sources, so only the first run pays the compile time). ``NUMBA_DISABLE_JIT=1`` runs the
-very same functions as plain CPython, which is how the benchmark measures both options.
+numba compiles scalar and small-array functions to machine code, cached on disk so that
+only the first run pays the compile time (about a minute for plant and ESC together on
+the benchmark machine; ``scripts/setup`` pays it). ``NUMBA_DISABLE_JIT=1`` runs the very
+same functions as plain CPython, which is how the plant benchmark measures both options.
 fastmath stays off: plant and ESC must be bit-for-bit deterministic.
+
+The cache: numba keys a cached function by its own source file only, so a change in a
+compiled function it calls from another file would leave stale machine code in use.
+Hence the cache lives in a directory named by a hash of every source file that holds
+compiled functions, in every ``esc_*`` package on the Python path
+(``<user cache>/esc_stack/numba/<hash>``; ``NUMBA_CACHE_DIR`` if set wins): any change to
+compiled code starts a fresh cache.
 """
+import hashlib
+import os
+from pathlib import Path
+import sys
+
+import numba
 from numba import njit as _njit
+
+MARKER = b'@njit'
+
+
+def source_fingerprint() -> str:
+    """Hash of the contents of every source file with compiled code (``MARKER``) in the
+    ``esc_*`` packages on the Python path."""
+    digest = hashlib.sha256()
+    files = {}
+    for entry in sys.path:
+        for path in Path(entry or '.').glob('esc_*/*.py'):
+            files.setdefault(f'{path.parent.name}/{path.name}', path)
+    for name in sorted(files):
+        text = files[name].read_bytes()
+        if MARKER in text:
+            digest.update(name.encode())
+            digest.update(text)
+    return digest.hexdigest()[:16]
+
+
+def cache_dir() -> Path:
+    base = Path(os.environ.get('XDG_CACHE_HOME') or Path.home() / '.cache')
+    return base / 'esc_stack' / 'numba' / source_fingerprint()
+
+
+if not os.environ.get('NUMBA_CACHE_DIR'):
+    numba.config.CACHE_DIR = str(cache_dir())
 
 
 def njit(func):

@@ -3,6 +3,7 @@ check of a message's version), timing logs, a clean main loop."""
 from collections.abc import Callable, Iterator, Sequence
 import contextlib
 import dataclasses
+import gc
 import importlib
 import math
 import os
@@ -431,6 +432,10 @@ def _run(factory: Callable[[StopFlag], Node], argv: list[str], ros: RosArgs, nam
     try:
         node = factory(stop)
         check_parameter_names(node, ros)
+        # what start-up built (modules, compiled code, the core) lives for the whole run:
+        # out of the cyclic collector's sight, a collection during a step scans only what
+        # the run itself allocates (a full collection otherwise cost ~0.1 ms in a step)
+        gc.freeze()
         return spin_node(node, loop, stop)
     except NODE_ERRORS as err:      # configuration errors: one line naming the parameter
         return fail(node.get_name() if node else name,

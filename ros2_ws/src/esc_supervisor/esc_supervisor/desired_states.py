@@ -10,8 +10,7 @@ A wanted force beyond what the axle can give is clamped to its maximum. Neither 
 beta_d is the linear reference model's and M_z,d = 0. Forces carry the turn direction:
 the sign of r_d, or of the steering where r_d is 0. Compiled (numba) over the horizon.
 """
-from dataclasses import dataclass
-from enum import Enum
+from enum import IntEnum
 import math
 from typing import NamedTuple
 
@@ -21,7 +20,7 @@ from esc_common import brush_tire
 from esc_common.jit import njit
 
 
-class Case(Enum):
+class Case(IntEnum):
     NEITHER = 0
     UNDERSTEER = 1
     OVERSTEER = 2
@@ -37,13 +36,13 @@ class AxleState(NamedTuple):
     fz: float
 
 
-@dataclass(frozen=True)
-class Desired:
+class Desired(NamedTuple):
     beta: np.ndarray      # rad, per horizon step
     mz: np.ndarray        # N m
     clamped: bool
 
 
+@njit
 def saturation_case(front: AxleState, rear: AxleState, threshold: float) -> Case:
     """The axle whose |F_y| / F_y,max reaches ``threshold`` first decides."""
     use_f = front.force / front.force_max if front.force_max > 0.0 else 1.0
@@ -56,40 +55,33 @@ def saturation_case(front: AxleState, rear: AxleState, threshold: float) -> Case
 FORCE_TOLERANCE = 1e-9      # relative: a wanted force this close to the maximum is at it
 
 
-def desired(case: Case, r_d, vx: float, delta: float, mass: float, lf: float, lr: float,
-            front: AxleState, rear: AxleState, beta_ref) -> Desired:
-    """beta_d and M_z,d for arrays r_d (with the ``beta_ref`` of each step); ``clamped``
-    if any wanted force was beyond its axle's maximum."""
-    r_d = np.asarray(r_d, dtype=float)
-    if case is Case.NEITHER:
-        return Desired(np.asarray(beta_ref, dtype=float), np.zeros_like(r_d), False)
-    beta, mz, clamped = _desired(case is Case.UNDERSTEER, r_d, vx, delta, mass, lf, lr, front,
-                                 rear)
-    return Desired(beta, mz, clamped)
-
-
 @njit
-def _desired(understeer: bool, r_d: np.ndarray, vx: float, delta: float, mass: float,
-             lf: float, lr: float, front: AxleState, rear: AxleState
-             ) -> tuple[np.ndarray, np.ndarray, bool]:
+def desired(case: Case, r_d: np.ndarray, vx: float, delta: float, mass: float, lf: float,
+            lr: float, front: AxleState, rear: AxleState, beta_ref: np.ndarray) -> Desired:
+    """beta_d and M_z,d for the horizon's r_d (with the ``beta_ref`` of each step);
+    ``clamped`` if any wanted force was beyond its axle's maximum."""
+    if case == Case.NEITHER:
+        return Desired(beta_ref.copy(), np.zeros_like(r_d), False)
     steer_sign = 1.0 if delta == 0.0 else math.copysign(1.0, delta)
     direction = np.empty(r_d.shape[0])
     for k in range(r_d.shape[0]):
         direction[k] = steer_sign if r_d[k] == 0.0 else math.copysign(1.0, r_d[k])
     centripetal = mass * vx * r_d
-    if understeer:
+    if case == Case.UNDERSTEER:
         fyf = direction * front.force_max
         wanted = centripetal - fyf                                          # eq. 22
         alpha, _ = brush_tire.slip_angle_for_force_array(wanted, rear.c, rear.mu, rear.fz,
                                                          rear.force_max)
         fyr = np.minimum(np.maximum(wanted, -rear.force_max), rear.force_max)
-        return -alpha + lr * r_d / vx, -lf * fyf + lr * fyr, beyond(wanted, rear.force_max)
+        return Desired(-alpha + lr * r_d / vx, -lf * fyf + lr * fyr,
+                       beyond(wanted, rear.force_max))
     fyr = direction * rear.force_max
     wanted = centripetal - fyr                                              # eq. 23
     alpha, _ = brush_tire.slip_angle_for_force_array(wanted, front.c, front.mu, front.fz,
                                                      front.force_max)
     fyf = np.minimum(np.maximum(wanted, -front.force_max), front.force_max)
-    return delta - alpha - lf * r_d / vx, -lf * fyf + lr * fyr, beyond(wanted, front.force_max)
+    return Desired(delta - alpha - lf * r_d / vx, -lf * fyf + lr * fyr,
+                   beyond(wanted, front.force_max))
 
 
 @njit

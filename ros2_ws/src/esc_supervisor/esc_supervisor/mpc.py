@@ -8,13 +8,20 @@ J = sum_{k=0}^{N-1} (x_k - x_d,k)' Q (x_k - x_d,k) + (u_k - u_d,k)' R (u_k - u_d
 is minimised by (eq. 33, rearranged; the k = 0 state term is a constant)
     U* = (S'^T Q_bar S' + R_bar)^-1 [S'^T Q_bar (X_d - S x_0 - psi) + R_bar U_d].
 Only u_0 is applied (receding horizon). Condensing and the solve are compiled (numba).
+
+Condensing uses the structure of S' instead of forming it: its block (t, j) is
+A^{t-j} B for t >= j, so with b_m = A^m B and the free response f_t = S_t x_0 + psi_t
+(x_{t+1} with U = 0, iterated as f_t = A f_{t-1} + E),
+    H_ij = sum_{t >= max(i, j)} b_{t-i}' W_t b_{t-j} + R delta_ij,
+    g_i  = sum_{t >= i} b_{t-i}' W_t (x_d,t+1 - f_t) + R u_d,i,
+W_t = Q for t < N-1 and P for t = N-1 (t = 0..N-1 indexes x_1..x_N).
 """
 from dataclasses import dataclass
 
 import numpy as np
 
 from esc_common.jit import njit
-from esc_common.small_linalg import cholesky_solve, matmul, matvec
+from esc_common.small_linalg import cholesky_solve, matvec
 
 
 @dataclass(frozen=True)
@@ -23,28 +30,6 @@ class CondensedQp:
 
     hessian: np.ndarray
     gradient: np.ndarray
-
-
-@njit
-def prediction_matrices(a: np.ndarray, b: np.ndarray, e: np.ndarray, n_steps: int
-                        ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(S, S', psi) of eq. 28-29 for x_{k+1} = A x_k + B u_k + E."""
-    n = a.shape[0]
-    s = np.empty((n * n_steps, n))
-    powers_b = np.empty(n * n_steps)        # [B; A B; ...; A^{N-1} B]
-    psi = np.empty(n * n_steps)
-    power = np.eye(n)
-    acc_e = np.zeros(n)
-    for i in range(n_steps):
-        acc_e = matvec(a, acc_e) + e        # psi_i = sum_{j<i} A^j E
-        powers_b[i * n:(i + 1) * n] = matvec(power, b)
-        power = matmul(a, power)
-        s[i * n:(i + 1) * n] = power
-        psi[i * n:(i + 1) * n] = acc_e
-    s_u = np.zeros((n * n_steps, n_steps))
-    for j in range(n_steps):                # column j: u_j acts from x_{j+1} on
-        s_u[j * n:, j] = powers_b[:(n_steps - j) * n]
-    return s, s_u, psi
 
 
 def condense(a: np.ndarray, b: np.ndarray, e: np.ndarray, x0: np.ndarray, x_ref: np.ndarray,
@@ -59,27 +44,36 @@ def condensed(a: np.ndarray, b: np.ndarray, e: np.ndarray, x0: np.ndarray, x_ref
               u_ref: np.ndarray, q: np.ndarray, p: np.ndarray, r: float
               ) -> tuple[np.ndarray, np.ndarray]:
     """(H, g) of ``condense`` (compiled; ``x_ref`` C-contiguous)."""
-    n_steps = u_ref.shape[0]
-    n = a.shape[0]
-    s, s_u, psi = prediction_matrices(a, b, e, n_steps)
-    weights = np.empty(n * n_steps)
-    for i in range(n_steps - 1):
-        weights[i * n:(i + 1) * n] = q
-    weights[(n_steps - 1) * n:] = p
-    residual = x_ref.reshape(-1) - psi              # X_d - S x_0 - psi
-    for i in range(n * n_steps):
-        for j in range(n):
-            residual[i] -= s[i, j] * x0[j]
+    n_steps, n = u_ref.shape[0], a.shape[0]
+    powers_b = np.empty((n_steps, n))           # b_m = A^m B
+    free = np.empty((n_steps, n))               # f_t: x_{t+1} with U = 0
+    powers_b[0] = b
+    free[0] = matvec(a, x0) + e
+    for t in range(1, n_steps):
+        powers_b[t] = matvec(a, powers_b[t - 1])
+        free[t] = matvec(a, free[t - 1]) + e
+    weighted = np.empty((n_steps, n))           # W_t b_m, per (t - i) = m below
     hessian = np.zeros((n_steps, n_steps))
     gradient = r * u_ref
-    for i in range(n_steps):                        # S'^T Q_bar S' + R I, S'^T Q_bar residual
-        for k in range(n * n_steps):
-            wik = s_u[k, i] * weights[k]
-            if wik != 0.0:
-                gradient[i] += wik * residual[k]
-                for j in range(n_steps):
-                    hessian[i, j] += wik * s_u[k, j]
+    for t in range(n_steps):
+        w = p if t == n_steps - 1 else q
+        for i in range(t + 1):
+            for k in range(n):
+                weighted[i, k] = w[k] * powers_b[t - i, k]
+        for i in range(t + 1):
+            acc = 0.0
+            for k in range(n):
+                acc += weighted[i, k] * (x_ref[t, k] - free[t, k])
+            gradient[i] += acc
+            for j in range(i, t + 1):
+                acc = 0.0
+                for k in range(n):
+                    acc += weighted[i, k] * powers_b[t - j, k]
+                hessian[i, j] += acc
+    for i in range(n_steps):
         hessian[i, i] += r
+        for j in range(i):
+            hessian[i, j] = hessian[j, i]
     return hessian, gradient
 
 

@@ -20,11 +20,13 @@ from esc_supervisor.prediction_models import AxleForces, Chassis, bicycle_model
 
 
 class ReferenceModel:
-    def __init__(self, chassis: Chassis, c_front: float, c_rear: float, period: float) -> None:
-        self.chassis = chassis
-        self.tires = AxleForces(c_front, c_rear)
-        self.period = period
-        self.state = np.zeros(2)        # [beta_ref, r_ref]
+    """The reference car's state [beta_ref, r_ref] and its axle cornering stiffnesses;
+    ``advance`` and ``predict`` move and extrapolate it (the supervisor calls them from
+    its compiled step)."""
+
+    def __init__(self, c_front: float, c_rear: float) -> None:
+        self.tires = AxleForces(c_front, c_rear, 0.0, 0.0)
+        self.state = np.zeros(2)
 
     def reset(self) -> None:
         self.state = np.zeros(2)
@@ -32,31 +34,23 @@ class ReferenceModel:
     def set_stiffness(self, c_front: float, c_rear: float) -> None:
         """The identified axle cornering stiffnesses (N/rad) of the reference car."""
         if (c_front, c_rear) != (self.tires.c_front, self.tires.c_rear):
-            self.tires = AxleForces(c_front, c_rear)
-
-    def advance(self, delta: float, vx: float) -> np.ndarray:
-        """Move the reference car one control period; returns [beta_ref, r_ref]."""
-        self.state = _advance(self.chassis, self.tires, self.state, delta, vx, self.period)
-        return self.state
-
-    def predict(self, delta: float, vx: float, tp: float, n_steps: int,
-                r_limit: float) -> tuple[np.ndarray, np.ndarray]:
-        """(r_d, beta_ref) at steps 1..N of t_p from the current reference state, r_d
-        truncated to +-r_limit (eq. 21)."""
-        return _predict(self.chassis, self.tires, self.state, delta, vx, tp, n_steps, r_limit)
+            self.tires = AxleForces(c_front, c_rear, 0.0, 0.0)
 
 
 @njit
-def _advance(chassis: Chassis, tires: AxleForces, state: np.ndarray, delta: float, vx: float,
-             period: float) -> np.ndarray:
+def advance(chassis: Chassis, tires: AxleForces, state: np.ndarray, delta: float, vx: float,
+            period: float) -> None:
+    """Move the reference car (``state``, in place) one control period."""
     a, b_u, w = bicycle_model(chassis, tires, vx, delta)
     ad, _, ed = zoh(a, b_u, w, period)
-    return matvec(ad, state) + ed
+    state[:] = matvec(ad, state) + ed
 
 
 @njit
-def _predict(chassis: Chassis, tires: AxleForces, state: np.ndarray, delta: float, vx: float,
-             tp: float, n_steps: int, r_limit: float) -> tuple[np.ndarray, np.ndarray]:
+def predict(chassis: Chassis, tires: AxleForces, state: np.ndarray, delta: float, vx: float,
+            tp: float, n_steps: int, r_limit: float) -> tuple[np.ndarray, np.ndarray]:
+    """(r_d, beta_ref) at steps 1..N of t_p from the reference ``state``, holding the
+    steering and v_x, r_d truncated to +-r_limit (eq. 21)."""
     a, b_u, w = bicycle_model(chassis, tires, vx, delta)
     ad, _, ed = zoh(a, b_u, w, tp)
     x = state.copy()
@@ -69,6 +63,7 @@ def _predict(chassis: Chassis, tires: AxleForces, state: np.ndarray, delta: floa
     return r_d, beta
 
 
+@njit
 def yaw_rate_limit(fy_front_max: float, fy_rear_max: float, mass: float, vx: float) -> float:
     """Eq. 21: the largest yaw rate the available lateral force can sustain at v_x."""
     return (fy_front_max + fy_rear_max) / (mass * max(vx, 1e-3))

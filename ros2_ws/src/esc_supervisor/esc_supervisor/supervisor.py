@@ -41,15 +41,13 @@ import math
 
 import numpy as np
 
-from esc_common import brush_tire
 from esc_common.config import spec
 from esc_common.signals import Mode, Saturation, StateEstimate, StateStatus, TireEstimate, YawMoment
 from esc_common.vehicle import VehicleParams
 from esc_supervisor import desired_states as ds
 from esc_supervisor import mpc
-from esc_supervisor.horizon_qp import horizon_qp
-from esc_supervisor.prediction_models import AxleForces, Chassis
-from esc_supervisor.reference_model import ReferenceModel, yaw_rate_limit
+from esc_supervisor.reference_model import ReferenceModel
+from esc_supervisor.step_maths import Plan, finite, horizon_qp, plan
 
 VARIANTS = ('proposed', 'conventional', 'lag_only', 'betad_only', 'rule_based', 'off')
 
@@ -115,23 +113,6 @@ DESIGNS = {
 }
 
 
-@dataclass
-class StepInfo:
-    """Intermediate values of one step (debug topic, tests, benchmark)."""
-
-    r_d: np.ndarray
-    beta_d: np.ndarray
-    mz_d: np.ndarray
-    case: ds.Case
-    front: ds.AxleState
-    rear: ds.AxleState
-    linear_front: brush_tire.Linearization
-    linear_rear: brush_tire.Linearization
-    tau: float
-    qp: mpc.CondensedQp | None = None
-    u: np.ndarray | None = None
-
-
 class Supervisor:
     def __init__(self, vehicle: VehicleParams, config: SupervisorConfig) -> None:
         if config.deactivation_utilisation > config.activation_utilisation \
@@ -140,13 +121,16 @@ class Supervisor:
             raise ValueError('supervisor config: off thresholds must not exceed on thresholds')
         self.v = vehicle
         self.cfg = config
-        self.chassis = Chassis(vehicle.mass, vehicle.yaw_inertia, vehicle.lf, vehicle.lr)
-        self.reference = ReferenceModel(self.chassis, vehicle.cornering_stiffness_front,
-                                        vehicle.cornering_stiffness_rear, config.period)
+        self.reference = ReferenceModel(vehicle.cornering_stiffness_front,
+                                        vehicle.cornering_stiffness_rear)
         self.active = False
         self._quiet_time = 0.0
         self._last_mz = 0.0
-        self.last_info: StepInfo | None = None
+        #: the last step's plan (references, axles) and, if the MPC ran, its QP and U*
+        #: (debug, tests, benchmark)
+        self.last_info: Plan | None = None
+        self.last_qp: mpc.CondensedQp | None = None
+        self.last_u: np.ndarray | None = None
         # M_z per step the hydraulics can add (build) or remove (release) on a front wheel
         per_pa = vehicle.brake_gain_front * vehicle.half_track_front / vehicle.wheel_radius
         self.build_step = vehicle.brake_build_rate * config.period * per_pa
@@ -163,32 +147,6 @@ class Supervisor:
         self._quiet_time = 0.0
         self._last_mz = 0.0
 
-    # ---- axle quantities --------------------------------------------------------------
-    def _axles(self, s: StateEstimate, t: TireEstimate
-               ) -> tuple[ds.AxleState, ds.AxleState, brush_tire.Linearization,
-                          brush_tire.Linearization]:
-        mu = t.mu
-        cap = [brush_tire.available_lateral(mu, s.fz[i], s.fx[i]) for i in range(4)]
-        cap_f, cap_r = cap[0] + cap[1], cap[2] + cap[3]
-        fzf, fzr = s.fz[0] + s.fz[1], s.fz[2] + s.fz[3]
-        # the axle curve whose plateau is the friction-ellipse capacity
-        mu_f = cap_f / fzf if fzf > 0.0 else mu
-        mu_r = cap_r / fzr if fzr > 0.0 else mu
-        alpha_f = 0.5 * (s.slip_angle[0] + s.slip_angle[1])
-        alpha_r = 0.5 * (s.slip_angle[2] + s.slip_angle[3])
-        if self.cfg.linearisation == 'per_tire':
-            c_x = self.v.longitudinal_stiffness
-            lin_f = brush_tire.linearize_axle(alpha_f, s.slip_angle[:2], s.slip_ratio[:2],
-                                              s.fz[:2], c_x, 0.5 * t.c_front, mu)
-            lin_r = brush_tire.linearize_axle(alpha_r, s.slip_angle[2:], s.slip_ratio[2:],
-                                              s.fz[2:], c_x, 0.5 * t.c_rear, mu)
-        else:
-            lin_f = brush_tire.linearize(alpha_f, t.c_front, mu_f, fzf)
-            lin_r = brush_tire.linearize(alpha_r, t.c_rear, mu_r, fzr)
-        front = ds.AxleState(abs(s.fy_front), cap_f, t.c_front, mu_f, fzf)
-        rear = ds.AxleState(abs(s.fy_rear), cap_r, t.c_rear, mu_r, fzr)
-        return front, rear, lin_f, lin_r
-
     # ---- one step ---------------------------------------------------------------------
     def step(self, s: StateEstimate, t: TireEstimate) -> YawMoment:
         cfg = self.cfg
@@ -197,9 +155,10 @@ class Supervisor:
             return YawMoment(step=s.step, mz=0.0, mz_desired=0.0, yaw_rate_desired=0.0,
                              beta_desired=0.0, mode=Mode.OFF, saturation=Saturation.NONE,
                              reason='ESC off')
-        values = [s.vx, s.vy, s.beta, s.yaw_rate, s.yaw_acceleration, s.steer_angle,
-                  s.fy_front, s.fy_rear, t.c_front, t.c_rear, t.mu, *s.fx, *s.fz, *s.slip_angle]
-        if s.status == StateStatus.INVALID or not all(math.isfinite(x) for x in values):
+        scalars = s.vx + s.vy + s.beta + s.beta_dot + s.yaw_rate + s.yaw_acceleration \
+            + s.steer_angle + s.fy_front + s.fy_rear + t.c_front + t.c_rear + t.mu
+        if s.status == StateStatus.INVALID \
+                or not finite(scalars, s.fx, s.fz, s.slip_angle, s.slip_ratio):
             self.reset()
             return self._safe(s.step, Saturation.INVALID_INPUT,
                               s.status_reason or 'non-finite state or tire estimate')
@@ -216,33 +175,29 @@ class Supervisor:
 
         delta = s.steer_angle
         self.reference.set_stiffness(t.c_front, t.c_rear)
-        beta_ref, _ = self.reference.advance(delta, vx)
-        front, rear, lin_f, lin_r = self._axles(s, t)
-        r_limit = yaw_rate_limit(front.force_max, rear.force_max, self.v.mass, vx)
-        n = cfg.horizon
-        r_d, beta_ref_path = self.reference.predict(delta, vx, cfg.prediction_step, n, r_limit)
-        case = ds.saturation_case(front, rear, cfg.saturation_threshold)
-        d = ds.desired(case, r_d, vx, delta, self.v.mass, self.v.lf, self.v.lr, front, rear,
-                       beta_ref_path)
-        beta_d, mz_d, clamped = d.beta, d.mz, d.clamped
-        tau = max(self.v.relaxation_length / vx, cfg.min_tau)
-        info = StepInfo(r_d, beta_d, mz_d, case, front, rear, lin_f, lin_r, tau)
-        self.last_info = info
-
-        r_now = yaw_rate_limit_clip(self.reference.state[1], r_limit)
+        v = self.v
+        p = plan(self.reference.state, v.mass, v.yaw_inertia, v.lf, v.lr,
+                 self.reference.tires.c_front, self.reference.tires.c_rear, cfg.period,
+                 cfg.prediction_step, cfg.horizon, cfg.saturation_threshold,
+                 cfg.linearisation == 'per_tire', v.longitudinal_stiffness,
+                 v.relaxation_length, cfg.min_tau, vx, delta, s.fy_front, s.fy_rear, s.fx, s.fz,
+                 s.slip_angle, s.slip_ratio, t.c_front, t.c_rear, t.mu)
+        self.last_info, self.last_qp, self.last_u = p, None, None
+        r_now = p.r_now
         yaw_error = abs(s.yaw_rate - r_now)
-        beta_error = abs(s.beta - beta_d[0])
-        utilisation = max(front.force / front.force_max if front.force_max else 1.0,
-                          rear.force / rear.force_max if rear.force_max else 1.0)
+        beta_error = abs(s.beta - p.beta_d[0])
+        utilisation = max(p.fy_front / p.fy_front_max if p.fy_front_max else 1.0,
+                          p.fy_rear / p.fy_rear_max if p.fy_rear_max else 1.0)
         was_active = self.active
         if cfg.gate == 'errors':
             self._update_activation(yaw_error, beta_error, utilisation)
-            asked = self._controller_moment(s, r_now, info) if self.active else 0.0
+            asked = self._controller_moment(s, t, p) if self.active else 0.0
         else:
-            asked = self._controller_moment(s, r_now, info)
+            asked = self._controller_moment(s, t, p)
             self._gate(abs(asked))
         if self.active:
-            mz, mode, saturation, reason = self._intervention(s, r_now, case, clamped, asked)
+            mz, mode, saturation, reason = self._intervention(s, r_now, p.case, p.clamped,
+                                                              asked)
         else:
             mz, mode, saturation, reason = 0.0, Mode.INACTIVE, Saturation.NONE, ''
         if cfg.rate_limited and was_active:
@@ -250,26 +205,26 @@ class Supervisor:
             # the driver's pressure with their own build rate and lag)
             mz = moment_step(self._last_mz, mz, self.build_step, self.release_step)
         self._last_mz = mz
-        return YawMoment(step=s.step, mz=mz, mz_desired=float(mz_d[0]),
-                         yaw_rate_desired=float(r_now), beta_desired=float(beta_d[0]), mode=mode,
-                         saturation=saturation, reason=reason, fy_front_max=front.force_max,
-                         fy_rear_max=rear.force_max, c_front0=lin_f.slope, c_rear0=lin_r.slope,
-                         fy_front0=lin_f.intercept, fy_rear0=lin_r.intercept, tau=tau)
+        return YawMoment(step=s.step, mz=mz, mz_desired=float(p.mz_d[0]), yaw_rate_desired=r_now,
+                         beta_desired=float(p.beta_d[0]), mode=mode, saturation=saturation,
+                         reason=reason, fy_front_max=p.fy_front_max, fy_rear_max=p.fy_rear_max,
+                         c_front0=p.c_front0, c_rear0=p.c_rear0, fy_front0=p.fy_front0,
+                         fy_rear0=p.fy_rear0, tau=p.tau)
 
-    def _controller_moment(self, s: StateEstimate, r_now: float, info: StepInfo) -> float:
+    def _controller_moment(self, s: StateEstimate, t: TireEstimate, p: Plan) -> float:
         """The variant's moment as it asks for it (what the gate judges: before saturation)."""
         if self.cfg.variant == 'rule_based':
-            return self._rule_based(s, r_now)
-        return self._mpc(s, DESIGNS[self.cfg.variant], info)
+            return self._rule_based(s, p.r_now)
+        return self._mpc(s, t, DESIGNS[self.cfg.variant], p)
 
-    def _intervention(self, s: StateEstimate, r_now: float, case: ds.Case, clamped: bool,
+    def _intervention(self, s: StateEstimate, r_now: float, case: int, clamped: bool,
                       mz: float) -> tuple[float, Mode, Saturation, str]:
         """(M_z, mode, saturation, reason) of an active ESC asking for ``mz``, limited to
         what the brakes of one side can make (``moment_capacity``)."""
-        if case is ds.Case.NEITHER:
+        if case == ds.Case.NEITHER:
             mode = Mode.UNDERSTEER if s.yaw_rate * (r_now - s.yaw_rate) > 0.0 else Mode.OVERSTEER
         else:
-            mode = Mode.UNDERSTEER if case is ds.Case.UNDERSTEER else Mode.OVERSTEER
+            mode = Mode.UNDERSTEER if case == ds.Case.UNDERSTEER else Mode.OVERSTEER
         saturation, reason = (Saturation.FORCE_LIMIT, 'wanted axle force clamped') if clamped \
             else (Saturation.NONE, '')
         if abs(mz) > self.max_moment:
@@ -306,22 +261,21 @@ class Supervisor:
         if self._quiet_time >= cfg.hold_time:
             self.active = False
 
-    def _mpc(self, s: StateEstimate, design: Design, info: StepInfo) -> float:
-        cfg = self.cfg
+    def _mpc(self, s: StateEstimate, t: TireEstimate, design: Design, p: Plan) -> float:
+        cfg, v = self.cfg, self.v
         scale = 10.0 ** cfg.weight_exponent
         if design.linearized:
-            tires = AxleForces(info.linear_front.slope, info.linear_rear.slope,
-                               info.linear_front.intercept, info.linear_rear.intercept)
+            tires = (p.c_front0, p.c_rear0, p.fy_front0, p.fy_rear0)
         else:
-            tires = AxleForces(info.front.c, info.rear.c, 0.0, 0.0)
-        u_ref = info.mz_d if design.desired_input else np.zeros_like(info.mz_d)
+            tires = (t.c_front, t.c_rear, 0.0, 0.0)
+        u_ref = p.mz_d if design.desired_input else np.zeros_like(p.mz_d)
         qp = mpc.CondensedQp(*horizon_qp(
-            design.lagged, self.chassis, tires, s.vx, s.steer_angle, info.tau,
-            cfg.prediction_step, s.beta, s.beta_dot, s.yaw_rate, s.yaw_acceleration,
-            info.beta_d, info.r_d, u_ref, cfg.q_beta * scale if design.track_beta else 0.0,
+            design.lagged, v.mass, v.yaw_inertia, v.lf, v.lr, *tires, s.vx, s.steer_angle, p.tau,
+            cfg.prediction_step, s.beta, s.beta_dot, s.yaw_rate, s.yaw_acceleration, p.beta_d,
+            p.r_d, u_ref, cfg.q_beta * scale if design.track_beta else 0.0,
             cfg.q_yaw_rate * scale, cfg.r_weight))
         u = mpc.solve(qp)
-        info.qp, info.u = qp, u
+        self.last_qp, self.last_u = qp, u
         return float(u[0])
 
     def _rule_based(self, s: StateEstimate, r_d: float) -> float:
@@ -360,7 +314,3 @@ def moment_step(previous: float, target: float, build: float, release: float) ->
     if abs(target) >= abs(previous):
         return math.copysign(min(abs(target), abs(previous) + build), target)
     return math.copysign(max(abs(target), abs(previous) - release), previous)
-
-
-def yaw_rate_limit_clip(r: float, limit: float) -> float:
-    return min(max(r, -limit), limit)
