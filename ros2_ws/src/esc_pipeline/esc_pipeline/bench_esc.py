@@ -1,4 +1,4 @@
-"""ESC benchmark (JSON): supervisor step and its stages, the closed-form solve against
+"""ESC benchmark (JSON): supervisor step and its compiled parts, the closed-form solve against
 OSQP on the identical condensed QP and in the identical whole step, one full pipeline
 step, and the offline closed loop.
 
@@ -14,6 +14,7 @@ replaced by warm-started OSQP on the same condensed QP (everything else identica
 import argparse
 from collections.abc import Callable
 import contextlib
+import gc
 import time
 
 import numpy as np
@@ -27,9 +28,8 @@ from esc_pipeline.pipeline import EscPipeline
 from esc_plant_sim.offline import make_plant
 from esc_plant_sim.scenario import load_scenario
 from esc_supervisor import mpc
-from esc_supervisor.discretization import zoh
-from esc_supervisor.prediction_models import AxleForces, lagged_model
-from esc_supervisor.supervisor import Supervisor
+from esc_supervisor.step_maths import horizon_qp, plan
+from esc_supervisor.supervisor import DESIGNS, Supervisor
 
 SCENARIO = 'paper_high_mu_turn_brake'
 TARGETS = {'closed_form_speedup_over_osqp': 10.0, 'supervisor_p99_cpu_us': 100.0,
@@ -113,25 +113,32 @@ def supervisor_steps(vehicle, config, inputs, repeats: int) -> tuple[Timings, li
 
 
 def stages(vehicle, config, inputs) -> tuple[dict, dict]:
-    """Linearise, discretise, condense and solve on each active step's problem, timed alone,
-    and the closed-form solve against OSQP on the identical condensed QP."""
+    """The step's compiled parts timed alone on each active step's problem: the plan
+    (axles, reference, desired states), the QP (model, ZOH, condensing) and the solve; and
+    the closed-form solve against OSQP on the identical condensed QP."""
     sup = Supervisor(vehicle, config)
-    timings = {k: Timings() for k in ('linearize', 'discretize', 'condense', 'solve')}
+    timings = {k: Timings() for k in ('plan', 'horizon_qp', 'solve')}
     osqp_solve, agreement = OsqpSolve(), []
+    cfg, v, design = sup.cfg, vehicle, DESIGNS[config.variant]
+    scale = 10.0 ** cfg.weight_exponent
     for state, tires in inputs:
+        reference = sup.reference.state.copy()
         sup.step(state, tires)
-        info = sup.last_info
-        if info is None or info.qp is None:
+        if sup.last_qp is None:
             continue
-        _, _, lin_f, lin_r = timings['linearize'](sup._axles, state, tires)
-        forces = AxleForces(lin_f.slope, lin_r.slope, lin_f.intercept, lin_r.intercept)
-        a, b_u, w = lagged_model(sup.chassis, forces, state.vx, state.steer_angle, info.tau)
-        ad, bd, ed = timings['discretize'](zoh, a, b_u, w, sup.cfg.prediction_step)
-        n = sup.cfg.horizon
-        x0 = np.array([state.beta, state.beta_dot, state.yaw_rate, state.yaw_acceleration])
-        x_ref = np.column_stack([info.beta_d, np.zeros(n), info.r_d, np.zeros(n)])
-        q = np.array([sup.cfg.q_beta, 0.0, sup.cfg.q_yaw_rate, 0.0]) * 10 ** sup.cfg.weight_exponent
-        qp = timings['condense'](mpc.condense, ad, bd, ed, x0, x_ref, info.mz_d, q, q, sup.cfg.r_weight)
+        p = timings['plan'](
+            plan, reference, v.mass, v.yaw_inertia, v.lf, v.lr, sup.reference.tires.c_front,
+            sup.reference.tires.c_rear, cfg.period, cfg.prediction_step, cfg.horizon,
+            cfg.saturation_threshold, cfg.linearisation == 'per_tire', v.longitudinal_stiffness,
+            v.relaxation_length, cfg.min_tau, state.vx, state.steer_angle, state.fy_front,
+            state.fy_rear, state.fx, state.fz, state.slip_angle, state.slip_ratio,
+            tires.c_front, tires.c_rear, tires.mu)
+        h, g = timings['horizon_qp'](
+            horizon_qp, design.lagged, v.mass, v.yaw_inertia, v.lf, v.lr, p.c_front0, p.c_rear0,
+            p.fy_front0, p.fy_rear0, state.vx, state.steer_angle, p.tau, cfg.prediction_step,
+            state.beta, state.beta_dot, state.yaw_rate, state.yaw_acceleration, p.beta_d, p.r_d,
+            p.mz_d, cfg.q_beta * scale, cfg.q_yaw_rate * scale, cfg.r_weight)
+        qp = mpc.CondensedQp(h, g)
         u = timings['solve'](mpc.solve, qp)
         x = osqp_solve(qp)
         agreement.append(float(np.max(np.abs(x - u)) / max(1.0, np.max(np.abs(u)))))
@@ -179,6 +186,7 @@ def main(argv: list[str] | None = None) -> int:
 
     run = run_closed_loop(SCENARIO, 'proposed')
     inputs = [(o.state, o.tires) for o in run.outputs]
+    gc.freeze()     # as a node does after start-up (esc_ros.ros_node): these live throughout
     vehicle = load_vehicle(load_scenario(SCENARIO).vehicle)      # the ESC's calibration
     config = EscPipeline.from_config(vehicle, 'proposed').supervisor.cfg
 

@@ -28,8 +28,8 @@ import math
 
 import numpy as np
 
-from esc_common.vehicle import GRAVITY
 from esc_common.jit import njit
+from esc_common.vehicle import GRAVITY
 from esc_plant_sim.magic_formula import N_COEF, combined_forces, wheel_coefficients
 
 V_MIN = 0.5      # m/s, lowest speed used by the slip relaxation
