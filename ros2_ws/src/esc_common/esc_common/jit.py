@@ -48,7 +48,34 @@ def cache_dir() -> Path:
 if not os.environ.get('NUMBA_CACHE_DIR'):
     numba.config.CACHE_DIR = str(cache_dir())
 
+#: every function compiled through ``njit`` in this process
+_COMPILED: list = []
+
 
 def njit(func):
     """Compile ``func`` in nopython mode with an on-disk cache."""
-    return _njit(cache=True, fastmath=False, nogil=True)(func)
+    dispatcher = _njit(cache=True, fastmath=False, nogil=True)(func)
+    _COMPILED.append(dispatcher)
+    return dispatcher
+
+
+def load_cached() -> int:
+    """Load now every cached machine-code version of every compiled function imported so
+    far, instead of at its first call (a node's first step: loading costs up to 0.2 s, a
+    lockstep run's input timeout is 0.5 s). Only versions of the current code for this
+    CPU are loaded; nothing is compiled. Returns how many were loaded. (numba has no
+    public call for this: its cache index is read; on any surprise it loads lazily.)"""
+    loaded = 0
+    for dispatcher in _COMPILED:
+        try:
+            cache = dispatcher._cache
+            codegen = dispatcher.targetctx.codegen()
+            for key in cache._cache_file._load_index():
+                signature = key[0]
+                if key == cache._index_key(signature, codegen) \
+                        and signature not in dispatcher.overloads:
+                    dispatcher.compile(signature)
+                    loaded += 1
+        except Exception:       # an unexpected cache layout: the first call loads instead
+            continue
+    return loaded

@@ -9,7 +9,7 @@ import time
 from esc_common.jit import cache_dir
 from esc_common.vehicle import vehicle_dir
 from esc_pipeline.closed_loop import run_closed_loop
-from esc_supervisor.step_maths import load_compiled
+from esc_supervisor.step_maths import compile_all
 
 SCENARIO = 'moderate_lane_change'
 
@@ -18,7 +18,7 @@ def main() -> int:
     start = time.perf_counter()
     print(f'compile_cache: compiling plant and ESC into {cache_dir()} '
           '(about a minute, once per change of compiled code)', flush=True)
-    load_compiled()
+    compile_all()
     for car in sorted(p.name for p in vehicle_dir().iterdir() if p.is_dir()):
         run_closed_loop(SCENARIO, 'proposed', car)
     print(f'compile_cache: done in {time.perf_counter() - start:.0f} s', flush=True)

@@ -432,6 +432,9 @@ def _run(factory: Callable[[StopFlag], Node], argv: list[str], ros: RosArgs, nam
     try:
         node = factory(stop)
         check_parameter_names(node, ros)
+        jit = sys.modules.get('esc_common.jit')     # (a node without compiled code: no numba)
+        if jit is not None:
+            jit.load_cached()       # compiled code in memory before the first step, not in it
         # what start-up built (modules, compiled code, the core) lives for the whole run:
         # out of the cyclic collector's sight, a collection during a step scans only what
         # the run itself allocates (a full collection otherwise cost ~0.1 ms in a step)

@@ -146,10 +146,10 @@ def horizon_qp(lagged: bool, mass: float, yaw_inertia: float, lf: float, lr: flo
     return mpc.condensed(ad, bd, ed, x0, x_ref, u_ref, q, q, r_weight)
 
 
-def load_compiled() -> None:
+def compile_all() -> None:
     """Call every entry point once with the types a step uses (both linearisations, both
-    models), so that numba loads its cache now and not in the first control step (about
-    0.16 s on the benchmark machine: a real-time run's first deadline)."""
+    models), so that the numba cache holds every version a run may need
+    (``esc_pipeline.compile_cache``)."""
     wheels = np.full(4, 1.0)
     horizon = np.zeros(8)
     finite(0.0, wheels, wheels, wheels, wheels)

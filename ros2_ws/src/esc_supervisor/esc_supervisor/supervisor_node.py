@@ -22,7 +22,6 @@ from esc_ros.adapters import supervisor_messages
 from esc_ros.conversions import state_from_msg, tires_from_msg
 from esc_ros.esc_node import ERROR, OK, WARN, EscNode
 from esc_ros.ros_node import StopFlag, declare_config, run_node
-from esc_supervisor.step_maths import load_compiled
 from esc_supervisor.supervisor import VARIANTS, Supervisor, SupervisorConfig
 
 ENABLE_SERVICE = 'esc/set_enabled'
@@ -34,7 +33,6 @@ class SupervisorNode(EscNode):
         self.config = declare_config(self, SupervisorConfig, self.package, self.config_file,
                                      mutable=('variant',))
         self.build_core()
-        load_compiled()
         self.enabled_variant = self.config.variant if self.config.variant != 'off' else 'proposed'
         self.publisher(YawMomentCommand, topics.YAW_MOMENT)
         self.publisher(SupervisorDebug, topics.SUPERVISOR_DEBUG)
