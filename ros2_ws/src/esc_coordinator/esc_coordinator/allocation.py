@@ -17,19 +17,22 @@ bracket); a request beyond every wheel's peak is met as far as possible and repo
 saturated.
 Pressure (eq. 38): P_i = -F_x,i(kappa*) R / K_B,i, the wheel-cylinder pressure whose brake
 torque balances the tire force (K_B: brake torque per pressure, N m/Pa; R: tire radius).
+
+Compiled (numba): the grid and the iterations are some 500 tire evaluations a step.
 """
 from dataclasses import dataclass, field
 import math
+from typing import NamedTuple
 
 import numpy as np
 
 from esc_common import brush_tire
+from esc_common.jit import njit
 
 GRID = 48   # slip samples between kappa_0 and the slip limit, to find the moment peak
 
 
-@dataclass(frozen=True)
-class WheelModel:
+class WheelModel(NamedTuple):
     """What the allocation knows of the four wheels at this step."""
 
     a: np.ndarray            # moment per unit F_x (wheel frame), m
@@ -44,9 +47,13 @@ class WheelModel:
     fy0: np.ndarray
 
 
+@njit
 def wheel_model(a: np.ndarray, b: np.ndarray, tan_alpha: np.ndarray, fz: np.ndarray,
                 c_alpha: np.ndarray, c_x: float, mu: float, kappa0: np.ndarray) -> WheelModel:
-    fx0, fy0 = brush_tire.forces_array(kappa0, tan_alpha, c_x, c_alpha, mu, fz)
+    fx0 = np.empty(4)
+    fy0 = np.empty(4)
+    for i in range(4):
+        fx0[i], fy0[i] = brush_tire.forces(kappa0[i], tan_alpha[i], c_x, c_alpha[i], mu, fz[i])
     return WheelModel(a, b, tan_alpha, fz, c_alpha, c_x, mu, kappa0, fx0, fy0)
 
 
@@ -59,24 +66,24 @@ class Allocation:
     wheels: list[int] = field(default_factory=list)   # wheels used, in order
 
 
+@njit
 def wheel_moment(m: WheelModel, i: int, kappa: float) -> float:
     """M_i(kappa) relative to the driver-only slip kappa_0 (scalar)."""
     fx, fy = brush_tire.forces(kappa, m.tan_alpha[i], m.c_x, m.c_alpha[i], m.mu, m.fz[i])
     return m.a[i] * (fx - m.fx0[i]) + m.b[i] * (fy - m.fy0[i])
 
 
-def _solve_slip(m: WheelModel, i: int, target: float, lo: float, hi: float,
-                tol: float = 1e-3, iterations: int = 30) -> float:
+@njit
+def solve_slip(m: WheelModel, i: int, target: float, lo: float, hi: float,
+               tol: float = 1e-3, iterations: int = 30) -> float:
     """kappa in [lo, hi] (lo < hi <= 0) with M_i(kappa) = target; M_i monotone there,
     M_i(hi) = 0 side. Bracketed Newton with a finite-difference slope."""
-    def g(k: float) -> float:
-        return wheel_moment(m, i, k) - target
-    g_lo, g_hi = g(lo), g(hi)
+    g_lo, g_hi = wheel_moment(m, i, lo) - target, wheel_moment(m, i, hi) - target
     if g_lo * g_hi > 0.0:
         return lo if abs(g_lo) < abs(g_hi) else hi
     k = lo + (hi - lo) * g_hi / (g_hi - g_lo)     # secant start
     for _ in range(iterations):
-        gk = g(k)
+        gk = wheel_moment(m, i, k) - target
         if abs(gk) <= tol * max(abs(target), 1.0):
             return k
         if gk * g_lo > 0.0:
@@ -84,7 +91,7 @@ def _solve_slip(m: WheelModel, i: int, target: float, lo: float, hi: float,
         else:
             hi, g_hi = k, gk
         h = 1e-5
-        slope = (g(k + h) - gk) / h
+        slope = (wheel_moment(m, i, k + h) - target - gk) / h
         step = k - gk / slope if slope != 0.0 else 0.5 * (lo + hi)
         k = step if lo < step < hi else 0.5 * (lo + hi)
     return k
@@ -92,46 +99,103 @@ def _solve_slip(m: WheelModel, i: int, target: float, lo: float, hi: float,
 
 def allocate(m: WheelModel, mz: float, slip_limit: float) -> Allocation:
     """Slip per wheel delivering ``mz`` with the least total brake force."""
+    kappa, fx, moment, saturated, used = _allocate(m, mz, slip_limit)
+    return Allocation(kappa, fx, moment, saturated, used.tolist())
+
+
+@njit
+def _allocate(m: WheelModel, mz: float, slip_limit: float
+              ) -> tuple[np.ndarray, np.ndarray, float, bool, np.ndarray]:
     kappa = m.kappa0.copy()
     fx = m.fx0.copy()
+    used = np.empty(4, dtype=np.int64)
+    taken = np.zeros(4, dtype=np.bool_)
+    n_used = 0
     if mz == 0.0:
-        return Allocation(kappa, fx, 0.0, False)
+        return kappa, fx, 0.0, False, used[:0]
     sign = math.copysign(1.0, mz)
-    # every wheel's moment on a slip grid from kappa_0 to the slip limit (one numpy call)
-    lo = np.minimum(-slip_limit, m.kappa0)
-    steps = np.arange(1, GRID + 1) / GRID
-    grid = m.kappa0[:, None] + (lo - m.kappa0)[:, None] * steps[None, :]
-    gx, gy = brush_tire.forces_array(grid, m.tan_alpha[:, None], m.c_x, m.c_alpha[:, None], m.mu,
-                                     m.fz[:, None])
-    moments = sign * (m.a[:, None] * (gx - m.fx0[:, None]) + m.b[:, None] * (gy - m.fy0[:, None]))
-    peak_index = np.argmax(moments, axis=1)
-    peak = moments[np.arange(4), peak_index]
+    # every wheel's moment on a slip grid from kappa_0 to the slip limit
+    grid = np.empty((4, GRID))
+    moments = np.empty((4, GRID))
+    peak_index = np.empty(4, dtype=np.int64)
+    peak = np.empty(4)
+    for i in range(4):
+        lo = min(-slip_limit, m.kappa0[i])
+        for j in range(GRID):
+            grid[i, j] = m.kappa0[i] + (lo - m.kappa0[i]) * ((j + 1) / GRID)
+            moments[i, j] = sign * wheel_moment(m, i, grid[i, j])
+        peak_index[i] = np.argmax(moments[i])
+        peak[i] = moments[i, peak_index[i]]
     remaining = abs(mz)
-    used: list[int] = []
     while remaining > 0.0:
-        free = [i for i in range(4) if i not in used and peak[i] > 0.0]
-        if not free:
-            break
-        # a wheel that can deliver the rest alone: the one that needs the least force
-        able = [i for i in free if peak[i] >= remaining]
-        if able:
-            solutions = {}
-            for w in able:
+        # a wheel that can deliver the rest alone: the one that needs the least force;
+        # none can: saturate the wheel with the most moment, the rest goes on
+        best, best_force, best_slip, strongest = -1, math.inf, 0.0, -1
+        for w in range(4):
+            if taken[w] or peak[w] <= 0.0:
+                continue
+            if strongest < 0 or peak[w] > peak[strongest]:
+                strongest = w
+            if peak[w] >= remaining:
                 k = int(np.argmax(moments[w] >= remaining))
-                upper = float(grid[w, k - 1]) if k > 0 else float(m.kappa0[w])
-                slip = _solve_slip(m, w, sign * remaining, float(grid[w, k]), upper)
+                upper = grid[w, k - 1] if k > 0 else m.kappa0[w]
+                slip = solve_slip(m, w, sign * remaining, grid[w, k], upper)
                 force = brush_tire.forces(slip, m.tan_alpha[w], m.c_x, m.c_alpha[w], m.mu,
                                           m.fz[w])[0]
-                solutions[w] = (abs(force - m.fx0[w]), slip)
-            i = min(able, key=lambda w: solutions[w][0])
-            kappa[i] = solutions[i][1]
+                if abs(force - m.fx0[w]) < best_force:
+                    best, best_force, best_slip = w, abs(force - m.fx0[w]), slip
+        if strongest < 0:
+            break
+        if best >= 0:
+            i = best
+            kappa[i] = best_slip
             remaining = 0.0
         else:
-            # none can: saturate the wheel with the most moment, the rest goes on
-            i = max(free, key=lambda w: peak[w])
-            kappa[i] = float(grid[i, peak_index[i]])
+            i = strongest
+            kappa[i] = grid[i, peak_index[i]]
             remaining -= peak[i]
-        used.append(i)
+        used[n_used] = i
+        taken[i] = True
+        n_used += 1
         fx[i] = brush_tire.forces(kappa[i], m.tan_alpha[i], m.c_x, m.c_alpha[i], m.mu, m.fz[i])[0]
-    delivered = sum(wheel_moment(m, i, kappa[i]) for i in used)
-    return Allocation(kappa, fx, delivered, remaining > 1e-6 * abs(mz), used)
+    delivered = 0.0
+    for n in range(n_used):
+        delivered += wheel_moment(m, used[n], kappa[used[n]])
+    return kappa, fx, delivered, remaining > 1e-6 * abs(mz), used[:n_used].copy()
+
+
+@njit
+def driver_slips(brake_gain: np.ndarray, pressure: float, wheel_radius: float,
+                 tan_alpha: np.ndarray, c_x: float, c_alpha: np.ndarray, mu: float,
+                 fz: np.ndarray, slip_limit: float) -> np.ndarray:
+    """kappa_0 of each wheel: the slip at which the tire force balances the driver's brake
+    torque K_B p (regula falsi, Illinois variant, bracketed in [-slip_limit, 0]); the slip
+    limit where the driver alone would lock the wheel (the slip limiter's job)."""
+    kappa0 = np.zeros(4)
+    for i in range(4):
+        wanted = -brake_gain[i] * pressure / wheel_radius
+        if wanted >= 0.0:
+            continue
+        lo, hi = -slip_limit, 0.0
+        g_lo = brush_tire.forces(lo, tan_alpha[i], c_x, c_alpha[i], mu, fz[i])[0] - wanted
+        g_hi = brush_tire.forces(hi, tan_alpha[i], c_x, c_alpha[i], mu, fz[i])[0] - wanted
+        if g_lo >= 0.0:
+            kappa0[i] = lo
+            continue
+        side = 0
+        k = hi
+        for _ in range(30):
+            k = (lo * g_hi - hi * g_lo) / (g_hi - g_lo)
+            gk = brush_tire.forces(k, tan_alpha[i], c_x, c_alpha[i], mu, fz[i])[0] - wanted
+            if abs(gk) < 1.0:              # N
+                break
+            if gk > 0.0:
+                hi, g_hi = k, gk
+                g_lo = 0.5 * g_lo if side == 1 else g_lo
+                side = 1
+            else:
+                lo, g_lo = k, gk
+                g_hi = 0.5 * g_hi if side == -1 else g_hi
+                side = -1
+        kappa0[i] = k
+    return kappa0

@@ -17,12 +17,11 @@ import math
 
 import numpy as np
 
-from esc_common import brush_tire
 from esc_common.config import spec
 from esc_common.signals import BIT, BrakeTargets, StateEstimate, StateStatus, TireEstimate, YawMoment
 from esc_common.vehicle import VehicleParams
 from esc_common.vehicle_geometry import moment_arms, positions
-from esc_coordinator.allocation import WheelModel, allocate, wheel_model
+from esc_coordinator.allocation import WheelModel, allocate, driver_slips, wheel_model
 from esc_coordinator.slip_limiter import SlipLimiter
 
 
@@ -59,42 +58,10 @@ class Coordinator:
         a, b = moment_arms(s.steer_angle, self.x, self.y)
         c_alpha = np.array([t.c_front, t.c_front, t.c_rear, t.c_rear]) * 0.5
         tan_alpha = np.tan(s.slip_angle)
-        kappa0 = np.array([self._driver_slip(i, driver, tan_alpha[i], c_alpha[i], t.mu, s.fz[i])
-                           for i in range(4)])
-        return wheel_model(a, b, tan_alpha, s.fz.copy(), c_alpha, self.v.longitudinal_stiffness,
-                           t.mu, kappa0)
-
-    def _driver_slip(self, i: int, pressure: float, tan_alpha: float, c_alpha: float, mu: float,
-                     fz: float) -> float:
-        """Slip at which the tire force balances the driver's brake torque (regula falsi,
-        Illinois variant, bracketed in [-slip_limit, 0])."""
-        wanted = -self.kb[i] * pressure / self.v.wheel_radius
-        if wanted >= 0.0:
-            return 0.0
         c_x = self.v.longitudinal_stiffness
-
-        def g(k: float) -> float:
-            return brush_tire.forces(k, tan_alpha, c_x, c_alpha, mu, fz)[0] - wanted
-        lo, hi = -self.cfg.slip_limit, 0.0
-        g_lo, g_hi = g(lo), g(hi)
-        if g_lo >= 0.0:
-            return lo                      # the driver alone would lock it: the limiter's job
-        side = 0
-        k = hi
-        for _ in range(30):
-            k = (lo * g_hi - hi * g_lo) / (g_hi - g_lo)
-            gk = g(k)
-            if abs(gk) < 1.0:              # N
-                break
-            if gk > 0.0:
-                hi, g_hi = k, gk
-                g_lo = 0.5 * g_lo if side == 1 else g_lo
-                side = 1
-            else:
-                lo, g_lo = k, gk
-                g_hi = 0.5 * g_hi if side == -1 else g_hi
-                side = -1
-        return k
+        kappa0 = driver_slips(self.kb, driver, self.v.wheel_radius, tan_alpha, c_x, c_alpha, t.mu,
+                              s.fz, self.cfg.slip_limit)
+        return wheel_model(a, b, tan_alpha, s.fz.copy(), c_alpha, c_x, t.mu, kappa0)
 
     @staticmethod
     def _invalid_input(command: YawMoment, s: StateEstimate, t: TireEstimate, driver: float,
@@ -104,6 +71,9 @@ class Coordinator:
             return f'driver pressure {driver} not finite'
         if s.status == StateStatus.INVALID:
             return f'vehicle state invalid: {s.status_reason}'
+        if math.isfinite(command.mz + t.mu + t.c_front + t.c_rear + s.steer_angle + sum(s.fz)
+                         + sum(s.slip_angle) + sum(s.slip_ratio) + sum(measured)):
+            return ''                   # (one sum is finite only if every term is)
         inputs = {'M_z': command.mz, 'mu': t.mu, 'C_f': t.c_front, 'C_r': t.c_rear,
                   'steer_angle': s.steer_angle}
         inputs.update({f'{name}[{i}]': x for name, xs in (
