@@ -2,12 +2,14 @@
 balance (ISO 8855).
 
 Wheel i sits at (x_i, y_i) from the C.G.: x = +l_f front, -l_r rear; y = +t left,
--t right (t = half track). Only the front wheels steer (angle delta).
+-t right (t = half track). Only the front wheels steer (angle delta). The per-step
+functions are compiled (numba): every ESC block calls them on four wheels each step.
 """
 import math
 
 import numpy as np
 
+from esc_common.jit import njit
 from esc_common.vehicle import VehicleParams
 
 
@@ -17,10 +19,12 @@ def positions(v: VehicleParams) -> tuple[np.ndarray, np.ndarray]:
     return x, y
 
 
+@njit
 def steer_angles(delta: float) -> np.ndarray:
     return np.array([delta, delta, 0.0, 0.0])
 
 
+@njit
 def wheel_velocities(vx: float, vy: float, r: float, delta: float, x: np.ndarray,
                      y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Wheel-centre velocity in each wheel's frame: (V_cx, V_cy) (eq. 17)."""
@@ -31,6 +35,7 @@ def wheel_velocities(vx: float, vy: float, r: float, delta: float, x: np.ndarray
     return vxi * c + vyi * s, -vxi * s + vyi * c
 
 
+@njit
 def moment_arms(delta: float, x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Yaw moment per unit wheel-frame force: dM_z = a_i dF_x,i + b_i dF_y,i.
 
@@ -44,8 +49,10 @@ def moment_arms(delta: float, x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray,
     return x * s - y * c, x * c + y * s
 
 
-def axle_lateral_forces(v: VehicleParams, x: np.ndarray, y: np.ndarray, ay: float, rdot: float,
-                        delta: float, fx: np.ndarray, fz: np.ndarray) -> tuple[float, float]:
+@njit
+def axle_lateral_forces(mass: float, yaw_inertia: float, lr: float, x: np.ndarray,
+                        y: np.ndarray, ay: float, rdot: float, delta: float, fx: np.ndarray,
+                        fz: np.ndarray) -> tuple[float, float]:
     """F_yf, F_yr from the lateral and yaw balance (eq. 1-2 with the F_x terms):
     m a_y = F_yf cos d + F_yr + (F_xFL + F_xFR) sin d and
     I_z r' = sum(a_i F_x,i) + sum(b_i F_y,i), the front force split by load."""
@@ -54,8 +61,8 @@ def axle_lateral_forces(v: VehicleParams, x: np.ndarray, y: np.ndarray, ay: floa
     share_left = fz[0] / front_load if front_load > 0.0 else 0.5
     b_front = b[0] * share_left + b[1] * (1.0 - share_left)
     c, s = math.cos(delta), math.sin(delta)
-    rhs1 = v.mass * ay - (fx[0] + fx[1]) * s
-    rhs2 = v.yaw_inertia * rdot - float(np.dot(a, fx))
+    rhs1 = mass * ay - (fx[0] + fx[1]) * s
+    rhs2 = yaw_inertia * rdot - (a[0] * fx[0] + a[1] * fx[1] + a[2] * fx[2] + a[3] * fx[3])
     # [[c, 1], [b_front, -l_r]] [F_yf, F_yr] = [rhs1, rhs2]
-    det = -c * v.lr - b_front
-    return (-v.lr * rhs1 - rhs2) / det, (c * rhs2 - b_front * rhs1) / det
+    det = -c * lr - b_front
+    return (-lr * rhs1 - rhs2) / det, (c * rhs2 - b_front * rhs1) / det

@@ -352,16 +352,16 @@ class SensorMonitor:
             others = [speeds[j] for j in range(4) if j != i and ref[f'wheel_speed[{j}]']]
             if len(others) < 3 or failures[f'wheel_speed[{i}]'] or not free[i]:
                 continue
-            centre = float(np.median(others))
+            low, centre, high = sorted(others)          # (three: the median is the middle)
             scale = cfg.wheel_tolerance * max(abs(centre), 1.0)
-            if np.ptp(others) < scale:
+            if high - low < scale:
                 test(f'wheel_speed[{i}]', abs(speeds[i] - centre) > scale)
         rolling = tuple(i for i in range(4) if free[i] and ref[f'wheel_speed[{i}]']
                         and abs(speeds[i] - vx) < max(FREE_SLIP * vx, 0.3))
         if rolling != self._rolling:
             self._rolling, self._wheel_ref_speed = rolling, None
         if len(rolling) >= 2:
-            mean = float(np.mean(speeds[list(rolling)]))
+            mean = sum(float(speeds[i]) for i in rolling) / len(rolling)
             if self._wheel_ref_speed is None:
                 self._wheel_acc = values['ax'] if ref['ax'] else 0.0
             else:

@@ -214,7 +214,8 @@ class VehicleStateEstimator:
         fz = np.maximum(fz, 0.0)
 
         # axle lateral forces: force and moment balance (eq. 1-2 with F_x terms)
-        fy_front, fy_rear = axle_lateral_forces(v, self.x, self.y, ay, rdot, delta, fx, fz)
+        fy_front, fy_rear = axle_lateral_forces(v.mass, v.yaw_inertia, v.lr, self.x, self.y, ay,
+                                                rdot, delta, fx, fz)
 
         # longitudinal speed
         believed = np.array([not checked.faulty & BIT[f'wheel_speed[{i}]'] for i in range(4)])
@@ -327,10 +328,10 @@ class VehicleStateEstimator:
         linear = believed & (np.hypot(fx, fy) < cfg.linear_utilisation * mu * fz) \
             & (np.abs(slip - kappa) < cfg.free_wheel_slip)
         if np.any(free):
-            target = float(np.mean(wheel_vx[free]))
+            target = float(wheel_vx[free].sum()) / int(free.sum())
             gain = cfg.speed_gain_free
         elif np.any(linear):
-            target = float(np.mean(wheel_vx[linear] / (1.0 + kappa[linear])))
+            target = float((wheel_vx[linear] / (1.0 + kappa[linear])).sum()) / int(linear.sum())
             gain = cfg.speed_gain_braked
         else:
             target = max(float(np.max(wheel_vx[believed])), predicted) if believed.any() else predicted

@@ -463,8 +463,10 @@ class TireIdentifier:
         self.lagged_z += lag * (f[2] - self.lagged_z)
         fx, fz = f[3:7], f[7:11]
         loads = (fz[0] + fz[1], fz[2] + fz[3], fx[0] + fx[1], fx[2] + fx[3])
-        forces = axle_lateral_forces(v, self.x, self.y, f[0], rdot, f[1], fx, fz)
-        instrument = axle_lateral_forces(v, self.x, self.y, f[0], model_rdot, f[1], fx, fz)
+        forces = axle_lateral_forces(v.mass, v.yaw_inertia, v.lr, self.x, self.y, f[0], rdot,
+                                     f[1], fx, fz)
+        instrument = axle_lateral_forces(v.mass, v.yaw_inertia, v.lr, self.x, self.y, f[0],
+                                         model_rdot, f[1], fx, fz)
         return self.lagged_z, forces + loads, instrument
 
     def _teach_stiffness(self, state: StateEstimate, z: float, matched: tuple,
@@ -511,7 +513,8 @@ class TireIdentifier:
         raw = np.concatenate(([state.ay, state.steer_angle], state.fx, state.fz, self.lagged_slip))
         rdot, f = self.friction_signals.update(state.yaw_rate, raw)
         fx, fz = f[2:6], f[6:10]
-        fy_f, fy_r = axle_lateral_forces(self.v, self.x, self.y, f[0], rdot, f[1], fx, fz)
+        fy_f, fy_r = axle_lateral_forces(self.v.mass, self.v.yaw_inertia, self.v.lr, self.x,
+                                         self.y, f[0], rdot, f[1], fx, fz)
         return ((f[10], fy_f, fz[0] + fz[1], fx[0] + fx[1]),
                 (f[11], fy_r, fz[2] + fz[3], fx[2] + fx[3]))
 

@@ -1,6 +1,7 @@
 """Fill the numba cache of plant and ESC (``esc_common.jit``): a short offline closed loop
 on every shipped car and every compiled entry point of the supervisor, so that no node,
-test or benchmark compiles. ``scripts/setup`` runs it when the cache is missing.
+test or benchmark compiles. ``scripts/setup`` runs it unless the cache directory of the
+current code holds its ``COMPLETE`` marker.
 
     python -m esc_pipeline.compile_cache
 """
@@ -12,6 +13,7 @@ from esc_pipeline.closed_loop import run_closed_loop
 from esc_supervisor.step_maths import compile_all
 
 SCENARIO = 'moderate_lane_change'
+COMPLETE = 'COMPLETE'      # written last: every version a run needs is in the cache
 
 
 def main() -> int:
@@ -21,6 +23,7 @@ def main() -> int:
     compile_all()
     for car in sorted(p.name for p in vehicle_dir().iterdir() if p.is_dir()):
         run_closed_loop(SCENARIO, 'proposed', car)
+    (cache_dir() / COMPLETE).write_text(f'{time.perf_counter() - start:.0f} s\n')
     print(f'compile_cache: done in {time.perf_counter() - start:.0f} s', flush=True)
     return 0
 
