@@ -22,6 +22,7 @@ from esc_common.signals import BIT, BrakeTargets, StateEstimate, StateStatus, Ti
 from esc_common.vehicle import VehicleParams
 from esc_common.vehicle_geometry import moment_arms, positions
 from esc_coordinator.allocation import WheelModel, allocate, driver_slips, wheel_model
+from esc_coordinator.pressure_maths import esc_pressures, finite_total, rate_limited
 from esc_coordinator.slip_limiter import SlipLimiter
 
 
@@ -71,9 +72,9 @@ class Coordinator:
             return f'driver pressure {driver} not finite'
         if s.status == StateStatus.INVALID:
             return f'vehicle state invalid: {s.status_reason}'
-        if math.isfinite(command.mz + t.mu + t.c_front + t.c_rear + s.steer_angle + sum(s.fz)
-                         + sum(s.slip_angle) + sum(s.slip_ratio) + sum(measured)):
-            return ''                   # (one sum is finite only if every term is)
+        if finite_total(command.mz + t.mu + t.c_front + t.c_rear + s.steer_angle, s.fz,
+                        s.slip_angle, s.slip_ratio, np.asarray(measured, dtype=float)):
+            return ''
         inputs = {'M_z': command.mz, 'mu': t.mu, 'C_f': t.c_front, 'C_r': t.c_rear,
                   'steer_angle': s.steer_angle}
         inputs.update({f'{name}[{i}]': x for name, xs in (
@@ -99,15 +100,12 @@ class Coordinator:
             result = allocate(model, command.mz, cfg.slip_limit)
             self.last_allocation = result
             saturated = bool(result.saturated)
-            wanted = -result.fx * self.v.wheel_radius / self.kb
-            esc = np.clip(wanted - driver, 0.0, None)
-            esc[[i for i in range(4) if i not in result.wheels]] = 0.0
+            used = np.array([i in result.wheels for i in range(4)])
+            esc = esc_pressures(result.fx, used, self.v.wheel_radius, self.kb, driver)
         if self.previous_esc is not None:
             # the hydraulic unit builds and releases the ESC's share at its rates; the
             # driver's pressure reaches the wheels as the master cylinder gives it
-            esc = np.clip(esc, self.previous_esc - self.release_step,
-                          self.previous_esc + self.build_step)
-        esc = np.clip(esc, 0.0, None)
+            esc = rate_limited(esc, self.previous_esc, self.release_step, self.build_step)
         self.previous_esc = esc.copy()
         target = np.clip(base + esc, 0.0, self.max_pressure)
         target, limited = self.limiter.apply(target, s.slip_ratio, np.asarray(measured, float))

@@ -4,6 +4,8 @@ rises again. Driver braking on low mu therefore cannot lock a wheel, and neither
 the ESC's own pressure."""
 import numpy as np
 
+from esc_coordinator.pressure_maths import limit_slip
+
 
 class SlipLimiter:
     def __init__(self, threshold: float, release_rate: float, recovery_rate: float,
@@ -20,8 +22,5 @@ class SlipLimiter:
     def apply(self, target: np.ndarray, slip: np.ndarray, measured: np.ndarray
               ) -> tuple[np.ndarray, np.ndarray]:
         """Limited targets and which wheels were limited."""
-        locking = slip < -self.threshold
-        self.cap = np.where(locking, np.maximum(np.minimum(self.cap, measured) - self.release, 0.0),
-                            np.minimum(self.cap + self.recovery, self.max_pressure))
-        limited = target > self.cap
-        return np.minimum(target, self.cap), limited
+        return limit_slip(self.cap, target, slip, measured, self.threshold, self.release,
+                          self.recovery, self.max_pressure)

@@ -46,25 +46,21 @@ import math
 
 import numpy as np
 
-from esc_common import brush_tire
 from esc_common.config import spec
 from esc_common.signals import BIT, Degraded, SensorSample, StateEstimate, StateStatus, TireEstimate
 from esc_common.vehicle import GRAVITY, VehicleParams
-from esc_common.vehicle_geometry import (
-    axle_lateral_forces,
-    positions,
-    steer_angles,
-    wheel_velocities,
-)
+from esc_common.vehicle_geometry import axle_lateral_forces, positions
+from esc_estimators import estimator_maths as maths
+from esc_estimators.estimator_maths import V_MIN
 from esc_estimators.filters import FilteredDerivative
 from esc_estimators.sensor_monitor import MonitorConfig, MonitorResult, SensorMonitor
 from esc_estimators.sensor_offsets import OffsetLearner
 
-V_MIN = 0.5   # m/s, smallest speed used as a slip denominator
 BETA_BOUND = math.radians(45.0)   # |beta| beyond this is not a state the estimator keeps
 STRAIGHT_AY, STRAIGHT_YAW_RATE = 0.3, 0.01   # m/s^2, rad/s: driving straight, v_y = 0
 NOISE_SIGMAS = 3.0        # a sensor reading within offset + 3 sigma of zero may be zero
 LATERAL_INPUTS = BIT['ay'] | BIT['yaw_rate']   # a new fault of these re-initialises v_y
+WHEEL_SPEED_BITS = tuple(BIT[f'wheel_speed[{i}]'] for i in range(4))
 TRUSTED_WEIGHT = 0.5      # the model observer counts towards convergence only from this weight
 
 
@@ -110,8 +106,10 @@ class VehicleStateEstimator:
         self._roll_gain = self._static_roll_gain(vehicle)
         self._lateral_transfer = self._lateral_transfer_per_ay(vehicle)
         self._yaw_acc = FilteredDerivative(config.period, config.derivative_cutoff_hz)
-        self._wheel_acc = [FilteredDerivative(config.period, config.derivative_cutoff_hz)
-                           for _ in range(4)]
+        self._wheel_alpha = FilteredDerivative(config.period, config.derivative_cutoff_hz).alpha
+        self._wheel_previous = np.zeros(4)      # the four wheels' FilteredDerivative, as arrays
+        self._wheel_acc = np.zeros(4)
+        self._wheel_started = False
         self._beta_rate = FilteredDerivative(config.period, config.derivative_cutoff_hz)
         self.monitor = SensorMonitor(vehicle, config)
         # a start counts as straight ahead while a_y and r read no more than the car's
@@ -165,8 +163,8 @@ class VehicleStateEstimator:
         self._faulty = 0
         self._yaw_acc.reset()
         self._beta_rate.reset()
-        for f in self._wheel_acc:
-            f.reset()
+        self._wheel_acc = np.zeros(4)
+        self._wheel_started = False
 
     # ---- one step -------------------------------------------------------------------
     def update(self, raw: SensorSample, tires: TireEstimate) -> StateEstimate:
@@ -194,31 +192,32 @@ class VehicleStateEstimator:
         delta = s.steering_wheel_angle / v.steering_ratio - off.steer_angle
         r = s.yaw_rate - (off.yaw_rate if good['yaw_rate'] else 0.0)   # (a substitute has none)
         rdot = self._yaw_acc.update(r)
-        wdot = np.array([f.update(w) for f, w in zip(self._wheel_acc, s.wheel_speed, strict=True)])
+        wheel_speed = np.asarray(s.wheel_speed, dtype=float)
+        brake_pressure = np.asarray(s.brake_pressure, dtype=float)
+        maths.filtered_derivatives(wheel_speed, self._wheel_previous, self._wheel_acc,
+                                   self._wheel_started, dt, self._wheel_alpha)
+        self._wheel_started = True
+        wdot = self._wheel_acc
         ay = (s.ay - (off.ay if good['ay'] else 0.0)) \
             / (1.0 + GRAVITY * self._roll_gain)             # accelerometer rolls with the body
         ax = s.ax
         rw = v.wheel_radius
 
         # longitudinal tire forces from wheel dynamics (brake torque opposes the spin)
-        t_drive = s.engine_torque * v.overall_ratio * v.driveline_efficiency * self.drive_share
-        t_brake = self.kb * s.brake_pressure * np.sign(s.wheel_speed)
-        fx = (t_drive - t_brake - v.wheel_inertia * wdot) / rw
+        fx = maths.wheel_forces(float(s.engine_torque), v.overall_ratio, v.driveline_efficiency,
+                                self.drive_share, self.kb, brake_pressure, wheel_speed,
+                                v.wheel_inertia, wdot, rw)
 
         # vertical loads: static + longitudinal + steady lateral transfer
-        fz = np.array(v.static_loads())
         dlong = 0.5 * v.mass * v.cg_height * ax / v.wheelbase
-        fz += np.array([-dlong, -dlong, dlong, dlong])
-        df, dr = self._lateral_transfer
-        fz += np.array([-df, df, -dr, dr]) * ay
-        fz = np.maximum(fz, 0.0)
+        fz = maths.wheel_loads(self._static_fz, dlong, *self._lateral_transfer, ay)
 
         # axle lateral forces: force and moment balance (eq. 1-2 with F_x terms)
         fy_front, fy_rear = axle_lateral_forces(v.mass, v.yaw_inertia, v.lr, self.x, self.y, ay,
                                                 rdot, delta, fx, fz)
 
         # longitudinal speed
-        believed = np.array([not checked.faulty & BIT[f'wheel_speed[{i}]'] for i in range(4)])
+        believed = np.array([not checked.faulty & bit for bit in WHEEL_SPEED_BITS])
         vx = self._update_speed(s, ax, r, delta, fx, fz, (fy_front, fy_rear), tires.mu, believed)
         notes = []
         if not (math.isfinite(vx) and -1.0 <= vx <= self._vx_max):
@@ -228,7 +227,9 @@ class VehicleStateEstimator:
             self._restart_lateral()
 
         # lateral speed: kinematic prediction + tire-model correction
-        vy_model, weight = self._model_lateral_speed(vx, r, delta, fy_front, fy_rear, fz, fx, tires)
+        vy_model, weight = maths.model_lateral_speed(
+            vx, r, delta, fy_front, fy_rear, fz, fx, tires.c_front, tires.c_rear, tires.mu, v.lf,
+            v.lr, cfg.linear_utilisation, cfg.saturated_utilisation)
         if self._init_vy:
             if weight > 0.0:
                 self.vy = vy_model       # (else it keeps its value: 0 after a reset)
@@ -263,13 +264,12 @@ class VehicleStateEstimator:
 
         beta = math.atan2(self.vy, max(vx, V_MIN))
         beta_dot = self._beta_rate.update(beta)
-        vcx, vcy = wheel_velocities(vx, self.vy, r, delta, self.x, self.y)
-        ref = np.maximum(np.abs(vcx), V_MIN)
-        slip_ratio = (s.wheel_speed * rw - vcx) / ref
-        slip_angle = np.arctan2(-vcy, ref)
+        slip_ratio, slip_angle = maths.slips(vx, self.vy, r, delta, self.x, self.y, wheel_speed, rw)
         self._rdot = rdot
         self._fz = fz
-        self._model_ay = self._tire_model_ay(delta, fx, fz, slip_ratio, slip_angle, tires)
+        self._model_ay = maths.tire_model_ay(delta, fx, fz, slip_ratio, slip_angle,
+                                             v.longitudinal_stiffness, tires.c_front,
+                                             tires.c_rear, tires.mu, v.mass)
         return StateEstimate(
             step=s.step, time=s.time, status=status, status_reason=reason, vx=vx, vy=self.vy,
             beta=beta, beta_dot=beta_dot, yaw_rate=r, yaw_acceleration=rdot, ax=ax, ay=ay,
@@ -278,92 +278,35 @@ class VehicleStateEstimator:
             sensor_faults_latched=checked.latched, degraded_causes=causes,
             sensor_faults_cross_check=checked.cross_checked,
             master_cylinder_pressure=s.master_cylinder_pressure,
-            brake_pressure=np.array(s.brake_pressure, dtype=float))
+            brake_pressure=brake_pressure.copy())
 
     def _restart_lateral(self) -> None:
         self._trust = 0.0
         self._init_vy = True
 
-    def _tire_model_ay(self, delta: float, fx: np.ndarray, fz: np.ndarray, kappa: np.ndarray,
-                       alpha: np.ndarray, tires: TireEstimate) -> float:
-        """a_y the brush model (eq. 14-17) gives at the estimated slips: the monitor's
-        substitute for a faulty accelerometer."""
-        c_alpha = (0.5 * tires.c_front, 0.5 * tires.c_front, 0.5 * tires.c_rear, 0.5 * tires.c_rear)
-        fy = [brush_tire.forces(float(kappa[i]), math.tan(float(alpha[i])),
-                                self.v.longitudinal_stiffness, c_alpha[i], tires.mu,
-                                float(fz[i]))[1] for i in range(4)]
-        c, s = math.cos(delta), math.sin(delta)
-        return ((fy[0] + fy[1]) * c + fy[2] + fy[3] + (fx[0] + fx[1]) * s) / self.v.mass
-
-    def _wheel_speed_estimates(self, s: SensorSample, r: float, delta: float) -> np.ndarray:
-        """C.G. speed implied by each wheel rolling without slip (inverse of eq. 17)."""
-        d = steer_angles(delta)
-        vyi = self.vy + r * self.x
-        return (s.wheel_speed * self.v.wheel_radius - vyi * np.sin(d)) / np.cos(d) + r * self.y
-
     def _update_speed(self, s: SensorSample, ax: float, r: float, delta: float, fx: np.ndarray,
                       fz: np.ndarray, fy_axles: tuple[float, float], mu: float,
                       believed: np.ndarray) -> float:
         """v_x from a_x integration corrected by the believed wheels (a substituted wheel
-        speed is not evidence): the free-rolling ones; else the braked ones in the linear
-        range, each corrected by its slip; else only the fastest may pull v_x up."""
-        cfg, dt = self.cfg, self.cfg.period
-        wheel_vx = self._wheel_speed_estimates(s, r, delta)
+        speed is not evidence; ``estimator_maths.corrected_speed``); the first step starts
+        from the believed wheels' median."""
+        cfg, v = self.cfg, self.v
+        wheel_vx = maths.wheel_speed_estimates(np.asarray(s.wheel_speed, dtype=float),
+                                               v.wheel_radius, self.vy, r, delta, self.x, self.y)
         if self.vx is None:
             self.vx = float(np.median(wheel_vx[believed] if believed.any() else wheel_vx))
             return self.vx
-        predicted = self.vx + dt * (ax + r * self.vy)
-        slip = (wheel_vx - predicted) / max(abs(predicted), V_MIN)
-        wheel_torque = abs(s.engine_torque) * self.v.overall_ratio * self.v.driveline_efficiency \
+        wheel_torque = abs(s.engine_torque) * v.overall_ratio * v.driveline_efficiency \
             * self.drive_share
-        torque_free = wheel_torque <= cfg.free_wheel_drive_slip * self.v.wheel_radius \
-            * self.v.longitudinal_stiffness
-        free = (s.brake_pressure < cfg.free_wheel_pressure) & torque_free \
-            & (np.abs(slip) < cfg.free_wheel_slip) & believed
-        # a braked wheel in the linear range (its share of the axle's F_y and its F_x
-        # within linear_utilisation of its grip) rolls at v (1 + kappa), kappa = F_x / C_x(F_z)
-        kappa = brush_tire.linear_slip_ratio(fx, self.v.longitudinal_stiffness, fz, self._static_fz)
-        axle_fz = np.repeat([fz[0] + fz[1], fz[2] + fz[3]], 2)
-        fy = np.repeat(fy_axles, 2) * fz / np.maximum(axle_fz, 1.0)
-        linear = believed & (np.hypot(fx, fy) < cfg.linear_utilisation * mu * fz) \
-            & (np.abs(slip - kappa) < cfg.free_wheel_slip)
-        if np.any(free):
-            target = float(wheel_vx[free].sum()) / int(free.sum())
-            gain = cfg.speed_gain_free
-        elif np.any(linear):
-            target = float((wheel_vx[linear] / (1.0 + kappa[linear])).sum()) / int(linear.sum())
-            gain = cfg.speed_gain_braked
-        else:
-            target = max(float(np.max(wheel_vx[believed])), predicted) if believed.any() else predicted
-            gain = cfg.speed_gain_braked
-        self.vx = predicted + min(gain * dt, 1.0) * (target - predicted)
+        torque_free = wheel_torque <= cfg.free_wheel_drive_slip * v.wheel_radius \
+            * v.longitudinal_stiffness
+        self.vx = maths.corrected_speed(
+            self.vx, self.vy, cfg.period, ax, r, wheel_vx, torque_free,
+            np.asarray(s.brake_pressure, dtype=float), believed, fx, fz, self._static_fz,
+            fy_axles[0], fy_axles[1], mu, v.longitudinal_stiffness, cfg.free_wheel_pressure,
+            cfg.free_wheel_slip, cfg.linear_utilisation, cfg.speed_gain_free,
+            cfg.speed_gain_braked)
         return self.vx
-
-    def _model_lateral_speed(self, vx: float, r: float, delta: float, fy_front: float,
-                             fy_rear: float, fz: np.ndarray, fx: np.ndarray,
-                             tires: TireEstimate) -> tuple[float, float]:
-        """v_y from the least-utilised axle's brush inverse, and the trust weight."""
-        v, cfg = self.v, self.cfg
-        mu = tires.mu
-        fzf, fzr = fz[0] + fz[1], fz[2] + fz[3]
-        cap_f = brush_tire.available_lateral(mu, fz[0], fx[0]) \
-            + brush_tire.available_lateral(mu, fz[1], fx[1])
-        cap_r = brush_tire.available_lateral(mu, fz[2], fx[2]) \
-            + brush_tire.available_lateral(mu, fz[3], fx[3])
-        use_f = abs(fy_front) / cap_f if cap_f > 0.0 else 1.0
-        use_r = abs(fy_rear) / cap_r if cap_r > 0.0 else 1.0
-        vx_safe = max(vx, V_MIN)
-        if use_r <= use_f:
-            alpha, _ = brush_tire.slip_angle_for_force(fy_rear, tires.c_rear, mu, fzr, cap_r)
-            vy = v.lr * r - vx_safe * math.tan(alpha)
-            use = use_r
-        else:
-            alpha, _ = brush_tire.slip_angle_for_force(fy_front, tires.c_front, mu, fzf, cap_f)
-            vy = vx_safe * math.tan(delta - alpha) - v.lf * r
-            use = use_f
-        span = cfg.saturated_utilisation - cfg.linear_utilisation
-        weight = min(max((cfg.saturated_utilisation - use) / span, 0.0), 1.0)
-        return vy, weight
 
     def _invalid(self, s: SensorSample, reason: str, checked: MonitorResult) -> StateEstimate:
         zeros = np.zeros(4)

@@ -96,6 +96,7 @@ from esc_common.signals import (
 from esc_common.vehicle import VehicleParams
 from esc_common.vehicle_geometry import axle_lateral_forces, positions
 from esc_estimators.filters import FilteredDerivative
+from esc_estimators.identifier_maths import iv_rls_step, matched_step
 from esc_estimators.linear_car import LinearCar
 
 #: excitation gain below which a parameter counts as held in a step (fraction of its variance)
@@ -161,6 +162,7 @@ class StiffnessIdentifier:
         self.prior = np.array(c_prior, dtype=float)
         self.theta = np.array([1.0, 1.0, 0.0])
         self.p0 = np.diag([cfg.stiffness_variance, cfg.stiffness_variance, cfg.offset_variance])
+        self.p0_diagonal = np.diag(self.p0).copy()
         self.p = self.p0.copy()
         self.q = np.array([cfg.stiffness_process_noise, cfg.stiffness_process_noise,
                            cfg.offset_process_noise])
@@ -197,22 +199,9 @@ class StiffnessIdentifier:
         else:
             h = np.array([s[0] / self.prior[0], -s[1] / self.prior[1], 1.0])
             zeta = np.array([s_instrument[0] / self.prior[0], -s_instrument[1] / self.prior[1], 1.0])
-        p = self.p + np.diag(self.q)
-        pz = p @ zeta
-        information = float(zeta @ pz)
-        if information / noise < cfg.min_information:
-            return False
-        gain = pz / (information + noise)
-        self.theta += gain * (z - float(h @ self.theta))
-        before = np.diag(p).copy()
-        p = p - np.outer(gain, pz)
-        # the random walk never takes a variance above its initial value (no wind-up)
-        scale = np.sqrt(np.minimum(np.diag(self.p0) / np.maximum(np.diag(p), 1e-300), 1.0))
-        self.p = 0.5 * (p + p.T) * np.outer(scale, scale)
-        self.taught = (before - np.diag(self.p)) > TAUGHT_FRACTION * before
         lo, hi = cfg.stiffness_bounds
-        self.theta[:2] = np.clip(self.theta[:2], 1.0 / hi, 1.0 / lo)
-        return True
+        return iv_rls_step(self.theta, self.p, self.p0_diagonal, self.q, h, zeta, z, noise,
+                           cfg.min_information, 1.0 / hi, 1.0 / lo, TAUGHT_FRACTION, self.taught)
 
 
 class FrictionIdentifier:
@@ -296,9 +285,9 @@ class MatchedSignals:
         rdot = self.rdot.update(yaw_rate)
         if self.previous is None or self.value is None:
             self.value = signals.copy()
+            self.previous = signals.copy()
         else:
-            self.value += self.alpha * (0.5 * (signals + self.previous) - self.value)
-        self.previous = signals.copy()
+            matched_step(self.value, self.previous, signals, self.alpha)
         return rdot, self.value
 
     def reset(self) -> None:
