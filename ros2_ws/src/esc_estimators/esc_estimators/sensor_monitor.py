@@ -60,12 +60,21 @@ import math
 
 import numpy as np
 
-from esc_common import brush_tire
 from esc_common.config import spec
-from esc_common.signals import BIT, SCALARS, SIGNALS, SensorSample
+from esc_common.signals import BIT, SIGNALS, SensorSample
 from esc_common.vehicle import GRAVITY, VehicleParams
+from esc_estimators.monitor_maths import (
+    REASONS,
+    axle_yaw_rate,
+    signal_checks,
+    wheel_outliers,
+    wheel_torques,
+)
 
 HELD = ('steering_wheel_angle', 'engine_torque')
+WHEEL_SPEEDS = tuple(f'wheel_speed[{i}]' for i in range(4))
+PRESSURES = tuple(f'brake_pressure[{i}]' for i in range(4))
+INDEX = {name: i for i, name in enumerate(SIGNALS)}
 MIN_CHECK_SPEED = 5.0     # m/s: below it the model cross-checks are not evaluated
 FREE_SLIP = 0.03          # a wheel is a speed reference only within 3 % of v_x
 FREE_TORQUE_SLIP = 0.005  # drive/brake torque that slips a wheel by 0.5 %: still "free"
@@ -118,8 +127,6 @@ class _Signal:
     suspect_since: float | None = None    # cross-check failing since (sim time)
     plausible_since: float | None = None  # every check passing since (while faulty)
     unrefuted_since: float | None = None  # cross-check fault not testable since
-    last_good: float | None = None
-    last_good_time: float = 0.0
 
 
 @dataclass
@@ -162,7 +169,15 @@ class SensorMonitor:
             self._rate[f'wheel_speed[{i}]'] = lim.wheel_acceleration_max
             self._range[f'brake_pressure[{i}]'] = (-0.05 * lim.pressure_max, lim.pressure_max)
             self._rate[f'brake_pressure[{i}]'] = p_rate
+        self._low = np.array([self._range[n][0] for n in SIGNALS])
+        self._high = np.array([self._range[n][1] for n in SIGNALS])
+        self._rate_limit = np.array([self._rate[n] for n in SIGNALS])
+        self._drive_share = np.asarray(vehicle.drive_share, dtype=float)
+        self._brake_gains = np.asarray(vehicle.brake_gains, dtype=float)
         self.signals = {name: _Signal() for name in SIGNALS}
+        # each channel's last plausible value (NaN: none yet) and its time
+        self._last_good = np.full(len(SIGNALS), math.nan)
+        self._last_good_time = np.zeros(len(SIGNALS))
         self.memory: dict[str, FaultRecord] = {}
         self._wheel_ref_speed: float | None = None
         self._wheel_acc = 0.0
@@ -181,6 +196,8 @@ class SensorMonitor:
     def reset(self) -> None:
         """New drive: every signal believed again, latches and fault memory cleared."""
         self.signals = {name: _Signal() for name in SIGNALS}
+        self._last_good[:] = math.nan
+        self._last_good_time[:] = 0.0
         self.memory.clear()
         self._wheel_ref_speed = None
         self._wheel_acc = 0.0
@@ -198,35 +215,23 @@ class SensorMonitor:
         self._fz = self._static_fz if fz is None else np.asarray(fz, dtype=float)
         self._mu = mu
         self.wheel_yaw_rate = None
-        values = self._values(s)
-        failures = {name: self._signal_check(name, x, s.time) for name, x in values.items()}
+        x = self._values(s)
+        values = dict(zip(SIGNALS, x.tolist(), strict=True))
+        codes = signal_checks(x, self._low, self._high, self._rate_limit, self._last_good,
+                              self._last_good_time, s.time, self.cfg.period)
+        failures = dict(zip(SIGNALS, [REASONS[c] for c in codes.tolist()], strict=True))
         confirmed: set[str] = set()
         if vx is not None and vx > MIN_CHECK_SPEED:
             confirmed = self._cross_checks(s, values, failures, vx, yaw_acceleration)
-        for name, reason in failures.items():
-            self._debounce(name, reason, values[name], s.time, name in confirmed)
+        for index, (name, reason) in enumerate(failures.items()):
+            self._debounce(index, name, reason, values[name], s.time, name in confirmed)
         return self._substitute(s, values, vx, model_ay)
 
     @staticmethod
-    def _values(s: SensorSample) -> dict[str, float]:
-        values = {name: float(getattr(s, name)) for name in SCALARS}
-        for i in range(4):
-            values[f'wheel_speed[{i}]'] = float(s.wheel_speed[i])
-            values[f'brake_pressure[{i}]'] = float(s.brake_pressure[i])
-        return values
-
-    def _signal_check(self, name: str, x: float, t: float) -> str:
-        if not math.isfinite(x):
-            return 'not_finite'
-        low, high = self._range[name]
-        if not low <= x <= high:
-            return 'range'
-        sig = self.signals[name]
-        if sig.last_good is not None:
-            elapsed = max(t - sig.last_good_time, self.cfg.period)
-            if abs(x - sig.last_good) > self._rate[name] * elapsed:
-                return 'rate'
-        return ''
+    def _values(s: SensorSample) -> np.ndarray:
+        """The sample's channels in SIGNALS order."""
+        return np.array([s.steering_wheel_angle, s.engine_torque, s.master_cylinder_pressure,
+                         s.ax, s.ay, s.yaw_rate, *s.wheel_speed, *s.brake_pressure], dtype=float)
 
     def _cross_checks(self, s: SensorSample, values: dict[str, float], failures: dict[str, str],
                       vx: float, rdot: float) -> set[str]:
@@ -299,11 +304,9 @@ class SensorMonitor:
         """N m at each wheel from the given (checked or believed) values: drive plus brake
         (signed: drive positive, brake negative); NaN where a value is not finite."""
         v = self.v
-        drive = values['engine_torque'] * v.overall_ratio * v.driveline_efficiency
-        pressure = np.array([values[f'brake_pressure[{i}]'] for i in range(4)])
-        brake = np.array(v.brake_gains) * np.maximum(pressure, 0.0)
-        share = np.asarray(v.drive_share)
-        return drive * share - brake if signed else np.abs(drive) * share + brake
+        pressure = np.array([values[name] for name in PRESSURES])
+        return wheel_torques(values['engine_torque'], v.overall_ratio, v.driveline_efficiency,
+                             self._drive_share, self._brake_gains, pressure, signed)
 
     def _free_wheels(self, values: dict[str, float], good: dict[str, bool]) -> list[bool]:
         """Wheels whose drive and brake torque leave them within FREE_TORQUE_SLIP of pure
@@ -315,47 +318,36 @@ class SensorMonitor:
 
     def _wheel_yaw_rate(self, values: dict[str, float], good: dict[str, bool],
                         braked: bool = False) -> float | None:
-        """r from the wheel-speed difference of an axle: v_right - v_left = r x track
-        (x cos(delta) in front), each wheel's speed corrected by its linear-tire slip
-        kappa = T / (R C_x F_z / F_z,static). The axle with less slip is used if both its
-        wheels are in the linear range (|T| / R < mu F_z / 2) and within FREE_TORQUE_SLIP of
-        rolling (for a check), or BRAKED_SLIP (``braked``: for a substitute)."""
-        v, rw = self.v, self.v.wheel_radius
-        torque = self._wheel_torques(values, signed=True)
-        kappa = brush_tire.linear_slip_ratio(torque / rw, v.longitudinal_stiffness, self._fz,
-                                             self._static_fz)
-        linear = np.abs(torque) / rw < 0.5 * self._mu * np.maximum(self._fz, 0.0)
-        limit = BRAKED_SLIP if braked else FREE_TORQUE_SLIP
-        axles = sorted(((2, 3, v.track_rear), (0, 1, v.track_front)),
-                       key=lambda a: max(abs(kappa[a[0]]), abs(kappa[a[1]])))
-        for left, right, track in axles:
-            if not all(good[f'{c}[{i}]'] for c in ('wheel_speed', 'brake_pressure')
-                       for i in (left, right)) or max(abs(kappa[left]), abs(kappa[right])) > limit \
-                    or not (linear[left] and linear[right]):
-                continue
-            if left == 0:
-                if not good['steering_wheel_angle']:
-                    continue
-                track *= math.cos(values['steering_wheel_angle'] / v.steering_ratio)
-            centre = [values[f'wheel_speed[{i}]'] * rw / (1.0 + kappa[i]) for i in (left, right)]
-            return (centre[1] - centre[0]) / track
-        return None
+        """r from the wheel-speed difference of an axle (``monitor_maths.axle_yaw_rate``):
+        the axle with less slip, if both its wheels are believed, in the linear range and
+        within FREE_TORQUE_SLIP of rolling (for a check), or BRAKED_SLIP (``braked``: for a
+        substitute); None if neither axle is."""
+        v = self.v
+        speeds = np.array([values[name] for name in WHEEL_SPEEDS])
+        wheel_good = np.array([good[w] and good[p] for w, p in zip(WHEEL_SPEEDS, PRESSURES,
+                                                                    strict=True)])
+        r = axle_yaw_rate(speeds, wheel_good, good['steering_wheel_angle'],
+                          values['steering_wheel_angle'] / v.steering_ratio,
+                          self._wheel_torques(values, signed=True), v.wheel_radius,
+                          v.longitudinal_stiffness, self._fz, self._static_fz, self._mu,
+                          BRAKED_SLIP if braked else FREE_TORQUE_SLIP, v.track_front,
+                          v.track_rear)
+        return None if math.isnan(r) else r
 
     def _wheel_checks(self, values: dict[str, float], failures: dict[str, str],
                       ref: dict[str, bool], vx: float, test: Callable[[str, bool], None]) -> None:
         """Each free wheel against the other three; a_x against the free wheels' speed
         derivative (``test(name, fails)`` records the outcome)."""
         cfg, rw = self.cfg, self.v.wheel_radius
-        speeds = np.array([values[f'wheel_speed[{i}]'] for i in range(4)]) * rw
-        free = self._free_wheels(values, {**ref, **{f'wheel_speed[{i}]': True for i in range(4)}})
-        for i in range(4):
-            others = [speeds[j] for j in range(4) if j != i and ref[f'wheel_speed[{j}]']]
-            if len(others) < 3 or failures[f'wheel_speed[{i}]'] or not free[i]:
-                continue
-            low, centre, high = sorted(others)          # (three: the median is the middle)
-            scale = cfg.wheel_tolerance * max(abs(centre), 1.0)
-            if high - low < scale:
-                test(f'wheel_speed[{i}]', abs(speeds[i] - centre) > scale)
+        speeds = np.array([values[name] for name in WHEEL_SPEEDS]) * rw
+        free = self._free_wheels(values, {**ref, **dict.fromkeys(WHEEL_SPEEDS, True)})
+        believed = np.array([ref[name] for name in WHEEL_SPEEDS])
+        testable = np.array([free[i] and not failures[name] for i, name in enumerate(WHEEL_SPEEDS)])
+        for name, outcome in zip(WHEEL_SPEEDS, wheel_outliers(speeds, believed, testable,
+                                                              cfg.wheel_tolerance).tolist(),
+                                 strict=True):
+            if outcome >= 0:
+                test(name, bool(outcome))
         rolling = tuple(i for i in range(4) if free[i] and ref[f'wheel_speed[{i}]']
                         and abs(speeds[i] - vx) < max(FREE_SLIP * vx, 0.3))
         if rolling != self._rolling:
@@ -373,7 +365,8 @@ class SensorMonitor:
         else:
             self._wheel_ref_speed = None
 
-    def _debounce(self, name: str, reason: str, x: float, t: float, confirmed: bool) -> None:
+    def _debounce(self, index: int, name: str, reason: str, x: float, t: float,
+                  confirmed: bool) -> None:
         """Flag on a failure; lift the flag after dequalification_s of plausible samples,
         which for a cross-check fault means samples its cross-check confirmed."""
         sig = self.signals[name]
@@ -412,7 +405,8 @@ class SensorMonitor:
             if t - sig.plausible_since >= self.cfg.dequalification_s - 1e-9:
                 sig.faulty, sig.reason = False, ''
         if not sig.faulty and sig.suspect_since is None:
-            sig.last_good, sig.last_good_time = x, t       # (a suspect sample is no hold value)
+            # (a suspect sample is no hold value)
+            self._last_good[index], self._last_good_time[index] = x, t
 
     # ---- substitution -----------------------------------------------------------------
     def _substitute(self, s: SensorSample, values: dict[str, float], vx: float | None,
@@ -481,10 +475,11 @@ class SensorMonitor:
 
     def _held(self, name: str, t: float) -> float | None:
         """The channel's last plausible value if it is at most hold_max_s old, else None."""
-        sig = self.signals[name]
-        if sig.last_good is None or t - sig.last_good_time > self.cfg.hold_max_s:
+        index = INDEX[name]
+        last = float(self._last_good[index])
+        if math.isnan(last) or t - self._last_good_time[index] > self.cfg.hold_max_s:
             return None
-        return sig.last_good
+        return last
 
     def fault_memory(self) -> list[dict]:
         """The fault memory, oldest first: code, first / last occurrence (s), count."""
