@@ -11,7 +11,10 @@ compiled function it calls from another file would leave stale machine code in u
 Hence the cache lives in a directory named by a hash of every source file that holds
 compiled functions, in every ``esc_*`` package on the Python path
 (``<user cache>/esc_stack/numba/<hash>``; ``NUMBA_CACHE_DIR`` if set wins): any change to
-compiled code starts a fresh cache.
+compiled code starts a fresh cache. The hash also covers each file's path and
+modification stamp, which numba's index checks too (a second clone of the workspace, or a
+checkout that touches a file, would otherwise find a cache marked complete whose entries
+numba does not accept, and compile inside a node's first step).
 """
 import hashlib
 import os
@@ -25,17 +28,19 @@ MARKER = b'@njit'
 
 
 def source_fingerprint() -> str:
-    """Hash of the contents of every source file with compiled code (``MARKER``) in the
-    ``esc_*`` packages on the Python path."""
+    """Hash of the path, modification stamp and contents of every source file with
+    compiled code (``MARKER``) in the ``esc_*`` packages on the Python path."""
     digest = hashlib.sha256()
     files = {}
     for entry in sys.path:
         for path in Path(entry or '.').glob('esc_*/*.py'):
             files.setdefault(f'{path.parent.name}/{path.name}', path)
     for name in sorted(files):
-        text = files[name].read_bytes()
+        path = files[name]
+        text = path.read_bytes()
         if MARKER in text:
-            digest.update(name.encode())
+            stat = path.stat()
+            digest.update(f'{path}:{stat.st_mtime_ns}:{stat.st_size}'.encode())
             digest.update(text)
     return digest.hexdigest()[:16]
 

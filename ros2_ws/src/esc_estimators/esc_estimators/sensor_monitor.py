@@ -223,8 +223,17 @@ class SensorMonitor:
         confirmed: set[str] = set()
         if vx is not None and vx > MIN_CHECK_SPEED:
             confirmed = self._cross_checks(s, values, failures, vx, yaw_acceleration)
-        for index, (name, reason) in enumerate(failures.items()):
-            self._debounce(index, name, reason, values[name], s.time, name in confirmed)
+        # a plausible channel that is neither flagged nor suspect only renews its hold
+        # value; the others go through the debounce
+        attention = [bool(reason) or sig.faulty or sig.suspect_since is not None
+                     for reason, sig in zip(failures.values(), self.signals.values(), strict=True)]
+        quiet = ~np.array(attention)
+        self._last_good[quiet] = x[quiet]
+        self._last_good_time[quiet] = s.time
+        if any(attention):
+            for index, (name, reason) in enumerate(failures.items()):
+                if attention[index]:
+                    self._debounce(index, name, reason, values[name], s.time, name in confirmed)
         return self._substitute(s, values, vx, model_ay)
 
     @staticmethod
@@ -310,11 +319,11 @@ class SensorMonitor:
 
     def _free_wheels(self, values: dict[str, float], good: dict[str, bool]) -> list[bool]:
         """Wheels whose drive and brake torque leave them within FREE_TORQUE_SLIP of pure
-        rolling (slip = torque / (R C_x)), with plausible speed and pressure signals."""
+        rolling (slip = torque / (R C_x)), with plausible pressure and engine signals."""
         limit = FREE_TORQUE_SLIP * self.v.longitudinal_stiffness * self.v.wheel_radius   # N m
-        torque = self._wheel_torques(values)
-        return [good[f'wheel_speed[{i}]'] and good[f'brake_pressure[{i}]'] and good['engine_torque']
-                and bool(torque[i] < limit) for i in range(4)]
+        engine = good['engine_torque']
+        return [engine and good[p] and torque < limit
+                for p, torque in zip(PRESSURES, self._wheel_torques(values).tolist(), strict=True)]
 
     def _wheel_yaw_rate(self, values: dict[str, float], good: dict[str, bool],
                         braked: bool = False) -> float | None:
@@ -340,20 +349,23 @@ class SensorMonitor:
         derivative (``test(name, fails)`` records the outcome)."""
         cfg, rw = self.cfg, self.v.wheel_radius
         speeds = np.array([values[name] for name in WHEEL_SPEEDS]) * rw
-        free = self._free_wheels(values, {**ref, **dict.fromkeys(WHEEL_SPEEDS, True)})
-        believed = np.array([ref[name] for name in WHEEL_SPEEDS])
-        testable = np.array([free[i] and not failures[name] for i, name in enumerate(WHEEL_SPEEDS)])
-        for name, outcome in zip(WHEEL_SPEEDS, wheel_outliers(speeds, believed, testable,
+        free = self._free_wheels(values, ref)
+        believed = [ref[name] for name in WHEEL_SPEEDS]
+        testable = np.array([f and not failures[name] for f, name in zip(free, WHEEL_SPEEDS,
+                                                                          strict=True)])
+        for name, outcome in zip(WHEEL_SPEEDS, wheel_outliers(speeds, np.array(believed), testable,
                                                               cfg.wheel_tolerance).tolist(),
                                  strict=True):
             if outcome >= 0:
                 test(name, bool(outcome))
-        rolling = tuple(i for i in range(4) if free[i] and ref[f'wheel_speed[{i}]']
-                        and abs(speeds[i] - vx) < max(FREE_SLIP * vx, 0.3))
+        band = max(FREE_SLIP * vx, 0.3)
+        rolling = tuple(i for i, (f, b, speed) in enumerate(zip(free, believed, speeds.tolist(),
+                                                                strict=True))
+                        if f and b and abs(speed - vx) < band)
         if rolling != self._rolling:
             self._rolling, self._wheel_ref_speed = rolling, None
         if len(rolling) >= 2:
-            mean = sum(float(speeds[i]) for i in rolling) / len(rolling)
+            mean = float(sum(speeds[i] for i in rolling)) / len(rolling)
             if self._wheel_ref_speed is None:
                 self._wheel_acc = values['ax'] if ref['ax'] else 0.0
             else:

@@ -48,6 +48,7 @@ class OffsetLearner:
         half = max(1, round(settle_s / period))
         # the last 2 x settle_s + 1 samples: (straight, targets); the centre one is learnt
         self.window: deque[tuple[bool, dict[str, float]]] = deque(maxlen=2 * half + 1)
+        self.straight_run = 0            # consecutive straight samples up to now
         self.gain = 1.0 - math.exp(-period / time_constant) if time_constant > 0.0 else 0.0
         self.min_speed = min_speed
         self.straight_yaw_rate = straight_yaw_rate
@@ -80,7 +81,8 @@ class OffsetLearner:
             if believed['steering_wheel_angle']:
                 targets['steer_angle'] = steer_angle - self.v.wheelbase * wheel_yaw_rate / vx
         self.window.append((straight, targets))
-        if len(self.window) == self.window.maxlen and all(w[0] for w in self.window):
+        self.straight_run = self.straight_run + 1 if straight else 0
+        if self.straight_run >= self.window.maxlen:       # the whole window is straight
             for name, target in self.window[len(self.window) // 2][1].items():
                 self._learn(name, target)
         return off

@@ -179,11 +179,14 @@ class StiffnessIdentifier:
 
     def variances(self) -> tuple[float, float]:
         """Variance of C_f, C_r (N^2/rad^2), first order: dC / dtheta = -C_prior / theta^2."""
-        return tuple(float((self.prior[i] / self.theta[i] ** 2) ** 2 * self.p[i, i])
-                     for i in range(2))
+        (prior_f, prior_r), (theta_f, theta_r, _) = self.prior.tolist(), self.theta.tolist()
+        return ((prior_f / theta_f ** 2) ** 2 * float(self.p[0, 0]),
+                (prior_r / theta_r ** 2) ** 2 * float(self.p[1, 1]))
 
     def excitation(self) -> tuple[float, float]:
-        return tuple(max(0.0, 1.0 - math.sqrt(self.p[i, i] / self.p0[i, i])) for i in range(2))
+        p0 = self.p0_diagonal
+        return (max(0.0, 1.0 - math.sqrt(float(self.p[0, 0]) / float(p0[0]))),
+                max(0.0, 1.0 - math.sqrt(float(self.p[1, 1]) / float(p0[1]))))
 
     def update(self, z: float, s: tuple[float, float], s_instrument: tuple[float, float],
                noise: float, offset_only: bool = False) -> bool:
@@ -397,8 +400,10 @@ class TireIdentifier:
         trusted = lateral_quantities_trusted(state)
         fzf, fzr = state.fz[0] + state.fz[1], state.fz[2] + state.fz[3]
         fxf, fxr = state.fx[0] + state.fx[1], state.fx[2] + state.fx[3]
-        finite = fzf > 0.0 and fzr > 0.0 and all(math.isfinite(x) for x in (
-            state.fy_front, state.fy_rear, fxf, fxr, state.yaw_rate, state.steer_angle, state.ay))
+        # (one sum is finite only if every term is)
+        finite = fzf > 0.0 and fzr > 0.0 and math.isfinite(
+            state.fy_front + state.fy_rear + fxf + fxr + state.yaw_rate + state.steer_angle
+            + state.ay)
         forces = forces_trusted(state) and finite and state.vx > 0.0
         c_taught = mu_taught = False
         self.stiffness.taught[:] = False
