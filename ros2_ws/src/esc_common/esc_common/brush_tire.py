@@ -65,7 +65,6 @@ def lateral_force(alpha: float, c_alpha: float, mu: float, fz: float) -> float:
     return math.copysign(force_magnitude(c_alpha * abs(t), mu * fz), t)
 
 
-@njit
 def sliding_slip_angle(c_alpha: float, mu: float, fz: float) -> float:
     """Slip angle of full sliding: tan(alpha_sl) = 3 mu F_z / C_alpha."""
     return math.atan(3.0 * mu * fz / c_alpha)

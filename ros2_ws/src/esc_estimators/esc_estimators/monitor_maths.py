@@ -81,6 +81,25 @@ def axle_yaw_rate(speeds: np.ndarray, wheel_good: np.ndarray, steer_good: bool, 
 
 
 @njit
+def rolling_reference(speeds: np.ndarray, free: np.ndarray, believed: np.ndarray, vx: float,
+                      free_slip: float, rolling: np.ndarray) -> tuple[bool, int, float]:
+    """The free, believed wheels rolling within ``free_slip`` x v_x (at least 0.3 m/s) of
+    v_x, written into ``rolling``: (whether the set changed, how many, their mean speed)."""
+    band = max(free_slip * vx, 0.3)
+    changed = False
+    count = 0
+    total = 0.0
+    for i in range(4):
+        now = free[i] and believed[i] and abs(speeds[i] - vx) < band
+        changed = changed or now != rolling[i]
+        rolling[i] = now
+        if now:
+            count += 1
+            total += speeds[i]
+    return changed, count, total / count if count else math.nan
+
+
+@njit
 def wheel_outliers(speeds: np.ndarray, believed: np.ndarray, testable: np.ndarray,
                    tolerance: float) -> np.ndarray:
     """Each testable wheel against the median of the other three, when those three are

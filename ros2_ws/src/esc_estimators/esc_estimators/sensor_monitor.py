@@ -66,6 +66,7 @@ from esc_common.vehicle import GRAVITY, VehicleParams
 from esc_estimators.monitor_maths import (
     REASONS,
     axle_yaw_rate,
+    rolling_reference,
     signal_checks,
     wheel_outliers,
     wheel_torques,
@@ -181,7 +182,7 @@ class SensorMonitor:
         self.memory: dict[str, FaultRecord] = {}
         self._wheel_ref_speed: float | None = None
         self._wheel_acc = 0.0
-        self._rolling: tuple[int, ...] = ()
+        self._rolling = np.zeros(4, dtype=bool)     # the wheels the a_x check rolls on
         self._steady_since: float | None = None
         self._previous_steer: float | None = None
         self._static_fz = np.asarray(vehicle.static_loads(), dtype=float)
@@ -201,7 +202,7 @@ class SensorMonitor:
         self.memory.clear()
         self._wheel_ref_speed = None
         self._wheel_acc = 0.0
-        self._rolling = ()
+        self._rolling[:] = False
         self._steady_since = None
         self._previous_steer = None
         self._yaw_out = None
@@ -350,22 +351,19 @@ class SensorMonitor:
         cfg, rw = self.cfg, self.v.wheel_radius
         speeds = np.array([values[name] for name in WHEEL_SPEEDS]) * rw
         free = self._free_wheels(values, ref)
-        believed = [ref[name] for name in WHEEL_SPEEDS]
+        believed = np.array([ref[name] for name in WHEEL_SPEEDS])
         testable = np.array([f and not failures[name] for f, name in zip(free, WHEEL_SPEEDS,
                                                                           strict=True)])
-        for name, outcome in zip(WHEEL_SPEEDS, wheel_outliers(speeds, np.array(believed), testable,
+        for name, outcome in zip(WHEEL_SPEEDS, wheel_outliers(speeds, believed, testable,
                                                               cfg.wheel_tolerance).tolist(),
                                  strict=True):
             if outcome >= 0:
                 test(name, bool(outcome))
-        band = max(FREE_SLIP * vx, 0.3)
-        rolling = tuple(i for i, (f, b, speed) in enumerate(zip(free, believed, speeds.tolist(),
-                                                                strict=True))
-                        if f and b and abs(speed - vx) < band)
-        if rolling != self._rolling:
-            self._rolling, self._wheel_ref_speed = rolling, None
-        if len(rolling) >= 2:
-            mean = float(sum(speeds[i] for i in rolling)) / len(rolling)
+        changed, count, mean = rolling_reference(speeds, np.array(free), believed, vx, FREE_SLIP,
+                                                 self._rolling)
+        if changed:
+            self._wheel_ref_speed = None
+        if count >= 2:
             if self._wheel_ref_speed is None:
                 self._wheel_acc = values['ax'] if ref['ax'] else 0.0
             else:

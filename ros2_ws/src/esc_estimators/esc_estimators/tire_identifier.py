@@ -94,9 +94,9 @@ from esc_common.signals import (
     TireEstimate,
 )
 from esc_common.vehicle import VehicleParams
-from esc_common.vehicle_geometry import axle_lateral_forces, positions
+from esc_common.vehicle_geometry import positions
 from esc_estimators.filters import FilteredDerivative
-from esc_estimators.identifier_maths import iv_rls_step, matched_step
+from esc_estimators.identifier_maths import friction_sample, iv_rls_step, regression_sample
 from esc_estimators.linear_car import LinearCar
 
 #: excitation gain below which a parameter counts as held in a step (fraction of its variance)
@@ -275,27 +275,20 @@ def axle_utilisation(state: StateEstimate) -> float:
 
 
 class MatchedSignals:
-    """r' as a filtered difference and the other signals of (I2) delayed by half a period
-    and low-passed alike, so that forces and slips stay in time with each other."""
+    """r' as a filtered difference and ``size`` other signals delayed by half a period and
+    low-passed alike (``identifier_maths``), so that forces and slips stay in time with
+    each other."""
 
-    def __init__(self, period: float, cutoff_hz: float) -> None:
+    def __init__(self, period: float, cutoff_hz: float, size: int) -> None:
         self.rdot = FilteredDerivative(period, cutoff_hz)
         self.alpha = self.rdot.alpha
-        self.previous: np.ndarray | None = None
-        self.value: np.ndarray | None = None
-
-    def update(self, yaw_rate: float, signals: np.ndarray) -> tuple[float, np.ndarray]:
-        rdot = self.rdot.update(yaw_rate)
-        if self.previous is None or self.value is None:
-            self.value = signals.copy()
-            self.previous = signals.copy()
-        else:
-            matched_step(self.value, self.previous, signals, self.alpha)
-        return rdot, self.value
+        self.previous = np.zeros(size)
+        self.value = np.zeros(size)
+        self.started = False
 
     def reset(self) -> None:
         self.rdot.reset()
-        self.previous = None
+        self.started = False
 
     def noise_gains(self) -> tuple[float, float]:
         """Standard deviation of r' and of a matched signal per unit of white noise on
@@ -322,7 +315,7 @@ class TireIdentifier:
         self.cfg = config
         self.x, self.y = positions(vehicle)
         gyro = vehicle.sensor_noise.yaw_rate_std
-        self.matched = MatchedSignals(config.period, config.regression_cutoff_hz)
+        self.matched = MatchedSignals(config.period, config.regression_cutoff_hz, 11)
         self.linear_car = LinearCar(vehicle, config.period)
         # the instrument's r': the linear car's r differenced and low-passed as the gyro's
         self.instrument_rdot = FilteredDerivative(config.period, config.regression_cutoff_hz)
@@ -330,7 +323,7 @@ class TireIdentifier:
         self.level_std = gyro * regression_level      # rad/s: the gyro's noise after the (I2) filter
         self.spoilt_share = 0.0      # low-passed (as (I2)) indicator of samples where (I2) fails
         # friction samples: forces and slip angles through one filter, as the state's r'
-        self.friction_signals = MatchedSignals(config.period, config.filter_cutoff_hz)
+        self.friction_signals = MatchedSignals(config.period, config.filter_cutoff_hz, 12)
         rdot_gain, level_gain = self.friction_signals.noise_gains()
         self.steer_std = vehicle.sensor_noise.steering_resolution / math.sqrt(12.0) \
             / vehicle.steering_ratio
@@ -408,7 +401,7 @@ class TireIdentifier:
         c_taught = mu_taught = False
         self.stiffness.taught[:] = False
         if forces:
-            if self.matched.previous is None:        # (re)start: no lag history to keep
+            if not self.matched.started:        # (re)start: no lag history to keep
                 self.lagged_z, self.lagged_slip[:] = 0.0, 0.0
             self.warm = min(self.warm + 1, WARM_UP_STEPS)
             tau = self.v.relaxation_length / max(state.vx, 0.5)
@@ -447,21 +440,17 @@ class TireIdentifier:
         instrument forces: the same balance with r' replaced by the linear car's
         (linear_car.py, the current C): correlated with the true r', not with the gyro's
         noise."""
-        v = self.v
-        raw = np.concatenate(([state.ay, state.steer_angle,
-                               state.steer_angle - v.wheelbase * state.yaw_rate / state.vx],
-                              state.fx, state.fz))
+        v, signals = self.v, self.matched
         model_rdot = self.instrument_rdot.update(
             self.linear_car.step(state.steer_angle, state.vx, *self.stiffness.c))
-        rdot, f = self.matched.update(state.yaw_rate, raw)
-        self.lagged_z += lag * (f[2] - self.lagged_z)
-        fx, fz = f[3:7], f[7:11]
-        loads = (fz[0] + fz[1], fz[2] + fz[3], fx[0] + fx[1], fx[2] + fx[3])
-        forces = axle_lateral_forces(v.mass, v.yaw_inertia, v.lr, self.x, self.y, f[0], rdot,
-                                     f[1], fx, fz)
-        instrument = axle_lateral_forces(v.mass, v.yaw_inertia, v.lr, self.x, self.y, f[0],
-                                         model_rdot, f[1], fx, fz)
-        return self.lagged_z, forces + loads, instrument
+        rdot = signals.rdot.update(state.yaw_rate)
+        z, *matched, in_f, in_r = regression_sample(
+            signals.value, signals.previous, signals.started, signals.alpha, state.ay,
+            state.steer_angle, state.yaw_rate, state.vx, state.fx, state.fz, v.wheelbase, rdot,
+            model_rdot, v.mass, v.yaw_inertia, v.lr, self.x, self.y)
+        signals.started = True
+        self.lagged_z += lag * (z - self.lagged_z)
+        return self.lagged_z, tuple(matched), (in_f, in_r)
 
     def _teach_stiffness(self, state: StateEstimate, z: float, matched: tuple,
                          instrument: tuple[float, float]) -> bool:
@@ -504,13 +493,14 @@ class TireIdentifier:
         """The axle forces, loads and lagged slip angles of a friction sample, all through
         the state's r' filter (the state's own forces mix an instantaneous m a_y with a late
         I_z r': at a fast turn-in they lag the slips and read as a bent curve)."""
-        raw = np.concatenate(([state.ay, state.steer_angle], state.fx, state.fz, self.lagged_slip))
-        rdot, f = self.friction_signals.update(state.yaw_rate, raw)
-        fx, fz = f[2:6], f[6:10]
-        fy_f, fy_r = axle_lateral_forces(self.v.mass, self.v.yaw_inertia, self.v.lr, self.x,
-                                         self.y, f[0], rdot, f[1], fx, fz)
-        return ((f[10], fy_f, fz[0] + fz[1], fx[0] + fx[1]),
-                (f[11], fy_r, fz[2] + fz[3], fx[2] + fx[3]))
+        v, signals = self.v, self.friction_signals
+        rdot = signals.rdot.update(state.yaw_rate)
+        sample = friction_sample(signals.value, signals.previous, signals.started, signals.alpha,
+                                 state.ay, state.steer_angle, state.fx, state.fz,
+                                 self.lagged_slip, rdot, v.mass, v.yaw_inertia, v.lr, self.x,
+                                 self.y)
+        signals.started = True
+        return sample[:4], sample[4:]
 
     def _teach_friction(self, front: tuple, rear: tuple) -> bool:
         """Each axle's (alpha, F_y, F_z, F_x) sample teaches its mu if it is bent."""

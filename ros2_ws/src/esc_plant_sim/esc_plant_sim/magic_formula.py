@@ -112,14 +112,12 @@ def combined_forces(kappa: float, tan_alpha: float, coef, row: int):
     return fx0 * kn / rho, fy0 * an / rho
 
 
-@njit
 def pure_lateral(alpha: float, fz: float, mu: float, a, mu_nominal_y: float) -> float:
     """Pure-slip lateral force in N at slip angle ``alpha`` (rad)."""
     by, cy, dy, ey = lateral_coefficients(fz * 1e-3, a, mu / mu_nominal_y)
     return curve(alpha / DEG, by, cy, dy, ey)
 
 
-@njit
 def pure_longitudinal(kappa: float, fz: float, mu: float, b, mu_nominal_x: float) -> float:
     """Pure-slip longitudinal force in N at slip ratio ``kappa``."""
     bx, cx, dx, ex = longitudinal_coefficients(fz * 1e-3, b, mu / mu_nominal_x)
