@@ -50,7 +50,7 @@ from esc_common.vehicle import load_vehicle
 from esc_coordinator.coordinator import CoordinatorConfig
 from esc_evaluation.runs import execute, runner, vehicle_names
 from esc_plant_sim.scenario import load_scenario
-from esc_ros.bag_analysis import bag_series
+from esc_ros.bag_analysis import bag_tables
 
 SCENARIO = 'paper_high_mu_turn_brake'
 PHASES = {'before': 1.0, 'onset': 1.6, 'during': 4.2}
@@ -132,14 +132,16 @@ class Series:
 
 
 def read(bag: Path) -> Series:
-    truth = bag_series(bag, topics.PLANT_TRUTH, ('beta', 'vx', 'vy', 'slip_ratio',
-                                                 'master_cylinder_pressure'))
+    tables = bag_tables(bag, {
+        topics.PLANT_TRUTH: ('beta', 'vx', 'vy', 'slip_ratio', 'master_cylinder_pressure'),
+        topics.VEHICLE_STATE: ('beta', 'vx', 'status', 'sensor_faults'),
+        topics.YAW_MOMENT: ('mz',),
+        topics.BRAKE_COMMAND: ('pressure', 'safe_state', 'master_relative', 'driver_pressure')})
+    truth = tables[topics.PLANT_TRUTH]
     return Series(truth['stamp'] * 1e-9, truth['beta'], truth['vx'], truth['vy'],
                   truth['slip_ratio'], truth['master_cylinder_pressure'],
-                  bag_series(bag, topics.VEHICLE_STATE, ('beta', 'vx', 'status', 'sensor_faults')),
-                  bag_series(bag, topics.YAW_MOMENT, ('mz',)),
-                  bag_series(bag, topics.BRAKE_COMMAND, ('pressure', 'safe_state', 'master_relative',
-                                                         'driver_pressure')))
+                  tables[topics.VEHICLE_STATE], tables[topics.YAW_MOMENT],
+                  tables[topics.BRAKE_COMMAND])
 
 
 def _by_step(series: dict[str, np.ndarray], name: str, steps: int, fill: float) -> np.ndarray:

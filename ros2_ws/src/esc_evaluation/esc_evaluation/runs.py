@@ -17,7 +17,7 @@ from esc_common.vehicle import load_vehicle
 from esc_pipeline.closed_loop import run_closed_loop
 from esc_plant_sim.plant_model import load_plant_vehicle
 from esc_ros.adapters import ESC_TOPICS, offline_messages
-from esc_ros.bag_analysis import bag_series
+from esc_ros.bag_analysis import bag_tables
 from esc_ros.offline_bag import write_recording
 
 
@@ -92,10 +92,12 @@ SENSORS = ('steering_wheel_angle', 'yaw_rate', 'ay')
 
 
 def load(bag: Path) -> RunData:
-    truth = bag_series(bag, topics.PLANT_TRUTH, TRUTH)
-    sensors = bag_series(bag, topics.SENSORS, SENSORS)
-    command = bag_series(bag, topics.YAW_MOMENT, ('mz', 'yaw_rate_desired', 'beta_desired', 'mode'))
-    brakes = bag_series(bag, topics.BRAKE_COMMAND, ('pressure', 'esc_pressure'))
+    tables = bag_tables(bag, {
+        topics.PLANT_TRUTH: TRUTH, topics.SENSORS: SENSORS,
+        topics.YAW_MOMENT: ('mz', 'yaw_rate_desired', 'beta_desired', 'mode'),
+        topics.BRAKE_COMMAND: ('pressure', 'esc_pressure')})
+    truth, sensors = tables[topics.PLANT_TRUTH], tables[topics.SENSORS]
+    command, brakes = tables[topics.YAW_MOMENT], tables[topics.BRAKE_COMMAND]
     has_esc = len(command['step']) > 0
     return RunData(truth['stamp'] * 1e-9, truth, sensors, command if has_esc else None,
                    brakes if has_esc else None)

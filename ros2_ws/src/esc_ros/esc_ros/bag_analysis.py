@@ -6,7 +6,7 @@ from pathlib import Path
 import numpy as np
 
 from esc_common import metrics, topics
-from esc_ros.bag_io import read_messages, topic_counts
+from esc_ros.bag_io import counts_and_messages
 from esc_ros.conversions import stamp_ns
 
 #: the plant's DiagnosticStatus name (its summary, not a shutdown status, reports its count)
@@ -15,25 +15,37 @@ PLANT_DIAGNOSTICS = 'esc_plant_sim: plant_sim'
 #: (at process exit; at the end of a run of a series, esc_ros.esc_node)
 FINAL_REPORTS = ('shutdown', 'run end')
 
+def bag_tables(bag: Path, wanted: dict[str, tuple[str, ...]]) -> dict[str, dict[str, np.ndarray]]:
+    """Per topic of ``wanted`` (topic: fields), the fields of every message on it (plus
+    'step' and 'stamp' in ns) as arrays, in log order; read in one pass over the bag
+    (``bag_io.counts_and_messages``)."""
+    names = {topics.absolute(topic): topic for topic in wanted}
+    out: dict[str, dict[str, list]] = {
+        topic: {f: [] for f in (*fields, 'step', 'stamp')} for topic, fields in wanted.items()}
+    for name, _, msg in counts_and_messages(bag, list(names))[1]:
+        topic = names[name]
+        table = out[topic]
+        for f in wanted[topic]:
+            table[f].append(np.array(getattr(msg, f)))
+        table['step'].append(msg.step)
+        table['stamp'].append(stamp_ns(msg.header.stamp))
+    return {topic: {k: np.array(v) for k, v in table.items()} for topic, table in out.items()}
+
+
 def bag_series(bag: Path, topic: str, fields: tuple[str, ...]) -> dict[str, np.ndarray]:
     """Fields of every message on ``topic`` (plus 'step' and 'stamp' in ns) as arrays, in
     log order."""
-    out: dict[str, list] = {f: [] for f in (*fields, 'step', 'stamp')}
-    for _, _, msg in read_messages(bag, [topics.absolute(topic)]):
-        for f in fields:
-            out[f].append(np.array(getattr(msg, f)))
-        out['step'].append(msg.step)
-        out['stamp'].append(stamp_ns(msg.header.stamp))
-    return {k: np.array(v) for k, v in out.items()}
+    return bag_tables(bag, {topic: fields})[topic]
 
 
 def bag_summary(bag: Path) -> dict:
     """Metrics of the run, from the recorded messages (not from memory), rounded for
     printing."""
-    t = bag_series(bag, topics.PLANT_TRUTH, ('vx', 'vy', 'beta', 'yaw_rate'))
+    tables = bag_tables(bag, {topics.PLANT_TRUTH: ('vx', 'vy', 'beta', 'yaw_rate'),
+                              topics.YAW_MOMENT: ('mz', 'yaw_rate_desired')})
+    t, cmd = tables[topics.PLANT_TRUTH], tables[topics.YAW_MOMENT]
     if not len(t['vx']):
         return {'truth_messages': 0}
-    cmd = bag_series(bag, topics.YAW_MOMENT, ('mz', 'yaw_rate_desired'))
     steps = cmd['step'].astype(int)          # empty when no ESC ran
     summary = metrics.run_summary(t['stamp'] * 1e-9, t['beta'], t['vx'], t['vy'],
                                   t['yaw_rate'][steps], cmd['mz'], cmd['yaw_rate_desired'])
@@ -55,14 +67,15 @@ def delivery_counts(bag: Path, plant_summary: dict) -> tuple[dict[str, int], dic
         for topic, n in plant_summary['published'].items():
             sent[topics.absolute(topic)] += n
     per_node: Counter = Counter()
-    for _, _, msg in read_messages(bag, [topics.DIAGNOSTICS]):
+    counts, diagnostics = counts_and_messages(bag, [topics.DIAGNOSTICS])
+    for _, _, msg in diagnostics:
         per_node.update({status.name for status in msg.status})
         for status in msg.status:
             if status.message in FINAL_REPORTS:
                 reporters.add(status.name)
                 sent.update({topics.absolute(kv.key[len('published['):-1]): int(kv.value)
                              for kv in status.values if kv.key.startswith('published[')})
-    recorded = {t: n for t, n in topic_counts(bag).items() if t in sent}
+    recorded = {t: n for t, n in counts.items() if t in sent}
     if topics.DIAGNOSTICS in sent:
         recorded[topics.DIAGNOSTICS] = sum(per_node[name] for name in reporters)
     return dict(sent), recorded

@@ -23,10 +23,13 @@ import time
 from typing import Any, Final
 
 from mcap.data_stream import RecordBuilder
+from mcap.exceptions import McapError
+from mcap.reader import make_reader
 from mcap.records import Channel, Schema
 from mcap.well_known import MessageEncoding, Profile, SchemaEncoding
 from mcap.writer import CompressionType
 from mcap.writer import Writer as McapWriter
+from mcap_ros2.decoder import DecoderFactory
 from rosbags.highlevel import AnyReader
 from rosbags.interfaces import Qos, QosDurability, QosHistory, QosLiveliness, QosReliability, QosTime
 from rosbags.rosbag2 import Reader
@@ -240,6 +243,42 @@ def read_messages(path: Path | str, topics: list[str] | None = None
             return                  # (rosbags reads every connection when given none)
         for conn, stamp, data in reader.messages(connections=conns):
             yield conn.topic, stamp, reader.deserialize(data, conn.msgtype)
+
+
+def counts_and_messages(path: Path | str, topics: list[str]
+                        ) -> tuple[dict[str, int], list[tuple[str, int, Any]]]:
+    """Message count per topic (every topic, from the bag's index) and the decoded
+    messages of ``topics`` in log-time order, each (topic, timestamp_ns, message), from
+    one reading of the bag. A bag of one MCAP file with a summary (what the recorder
+    writes) is read with ``mcap`` and decoded with the definitions stored in it, about 4x
+    faster than through rosbags, whose opening parses the metadata and every
+    connection's QoS YAML (0.14 s of 0.24 s for a 6 s run); any other bag through rosbags.
+    Messages are read-only records with the message's fields as attributes."""
+    files = sorted(Path(path).glob('*.mcap'))
+    if len(files) == 1:
+        with files[0].open('rb') as stream:
+            reader = make_reader(stream, decoder_factories=[DecoderFactory()])
+            try:
+                summary = reader.get_summary()
+            except McapError:          # no readable summary (a cut file): rosbags says why
+                summary = None
+            if summary is not None and summary.statistics is not None:
+                counts: dict[str, int] = {}
+                for cid, channel in summary.channels.items():
+                    counts[channel.topic] = counts.get(channel.topic, 0) \
+                        + summary.statistics.channel_message_counts.get(cid, 0)
+                wanted = [t for t in topics if t in counts]
+                messages = [(channel.topic, message.log_time, decoded) for _, channel, message, decoded
+                            in reader.iter_decoded_messages(topics=wanted)] if wanted else []
+                return counts, messages
+    with AnyReader([Path(path)], default_typestore=typestore()) as reader:
+        counts = {}
+        for c in reader.connections:
+            counts[c.topic] = counts.get(c.topic, 0) + c.msgcount
+        conns = [c for c in reader.connections if c.topic in topics]
+        messages = [(c.topic, stamp, reader.deserialize(data, c.msgtype))
+                    for c, stamp, data in reader.messages(connections=conns)] if conns else []
+    return counts, messages
 
 
 def definition_mismatches(path: Path | str, topics: list[str] | None = None) -> list[str]:
