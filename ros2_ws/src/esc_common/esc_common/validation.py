@@ -6,6 +6,10 @@ from typing import Any
 
 import yaml
 
+#: PyYAML's safe loader, in C when libyaml is there (a scenario, a car and four block
+#: configurations are read for every offline run: 15 % of an 8 s run in pure Python)
+SAFE_LOADER = getattr(yaml, 'CSafeLoader', yaml.SafeLoader)
+
 
 class ConfigError(ValueError):
     """A configuration file or field is invalid; the message says which and what to do."""
@@ -25,7 +29,7 @@ def load_yaml(path: Path | str) -> dict[str, Any]:
     if not path.is_file():
         raise ConfigError(f'{path}: file not found')
     try:
-        data = yaml.safe_load(path.read_text())
+        data = yaml.load(path.read_text(), Loader=SAFE_LOADER)
     except yaml.YAMLError as err:
         raise ConfigError(f'{path}: not valid YAML: {err}') from err
     if not isinstance(data, dict):
