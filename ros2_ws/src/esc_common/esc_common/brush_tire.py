@@ -111,10 +111,12 @@ def linearize_axle(alpha_axle: float, alphas: np.ndarray, kappas: np.ndarray, fz
     return Linearization(slope, force - slope * alpha_axle, force)
 
 
-def linear_slip_ratio(fx, c_x: float, fz, fz_static):
+@njit
+def linear_slip_ratio(fx: float, c_x: float, fz: float, fz_static: float) -> float:
     """Slip ratio of a tire in its linear range, kappa = F_x / C_x(F_z), with the brush
-    model's C_x growing in proportion to the load (``c_x`` at ``fz_static``); numpy-aware."""
-    return fx / (c_x * np.maximum(fz, 1.0) / fz_static)
+    model's C_x growing in proportion to the load (``c_x`` at ``fz_static``, F_z at least
+    1 N)."""
+    return fx / (c_x * max(fz, 1.0) / fz_static)
 
 
 @njit

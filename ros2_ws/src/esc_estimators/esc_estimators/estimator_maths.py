@@ -89,7 +89,7 @@ def corrected_speed(vx: float, vy: float, dt: float, ax: float, r: float, wheel_
     fastest = -math.inf
     for i in range(4):
         slip = (wheel_vx[i] - predicted) / denominator
-        kappa = fx[i] / (c_x * max(fz[i], 1.0) / static_fz[i])
+        kappa = brush_tire.linear_slip_ratio(fx[i], c_x, fz[i], static_fz[i])
         axle_fz = fz[0] + fz[1] if i < 2 else fz[2] + fz[3]
         fy = (fy_front if i < 2 else fy_rear) * fz[i] / max(axle_fz, 1.0)
         if not believed[i]:

@@ -6,6 +6,7 @@ import math
 
 import numpy as np
 
+from esc_common.brush_tire import linear_slip_ratio
 from esc_common.jit import njit
 
 OK, NOT_FINITE, RANGE, RATE = 0, 1, 2, 3
@@ -57,7 +58,7 @@ def axle_yaw_rate(speeds: np.ndarray, wheel_good: np.ndarray, steer_good: bool, 
     kappa = np.empty(4)
     linear = np.empty(4, dtype=np.bool_)
     for i in range(4):
-        kappa[i] = torque[i] / wheel_radius / (c_x * max(fz[i], 1.0) / static_fz[i])
+        kappa[i] = linear_slip_ratio(torque[i] / wheel_radius, c_x, fz[i], static_fz[i])
         linear[i] = abs(torque[i]) / wheel_radius < 0.5 * mu * max(fz[i], 0.0)
     rear_slip = max(abs(kappa[2]), abs(kappa[3]))
     front_slip = max(abs(kappa[0]), abs(kappa[1]))
