@@ -218,12 +218,14 @@ class VehicleStateEstimator:
 
         # longitudinal speed
         believed = np.array([not checked.faulty & bit for bit in WHEEL_SPEED_BITS])
-        vx = self._update_speed(s, ax, r, delta, fx, fz, (fy_front, fy_rear), tires.mu, believed)
+        vx = self._update_speed(s, wheel_speed, brake_pressure, ax, r, delta, fx, fz,
+                                    (fy_front, fy_rear), tires.mu, believed)
         notes = []
         if not (math.isfinite(vx) and -1.0 <= vx <= self._vx_max):
             notes.append(f'v_x {vx:.3g} m/s out of bounds: re-initialised from the wheels')
             self.vx = None
-            vx = self._update_speed(s, ax, r, delta, fx, fz, (fy_front, fy_rear), tires.mu, believed)
+            vx = self._update_speed(s, wheel_speed, brake_pressure, ax, r, delta, fx, fz,
+                                    (fy_front, fy_rear), tires.mu, believed)
             self._restart_lateral()
 
         # lateral speed: kinematic prediction + tire-model correction
@@ -284,15 +286,15 @@ class VehicleStateEstimator:
         self._trust = 0.0
         self._init_vy = True
 
-    def _update_speed(self, s: SensorSample, ax: float, r: float, delta: float, fx: np.ndarray,
-                      fz: np.ndarray, fy_axles: tuple[float, float], mu: float,
-                      believed: np.ndarray) -> float:
+    def _update_speed(self, s: SensorSample, wheel_speed: np.ndarray, brake_pressure: np.ndarray,
+                      ax: float, r: float, delta: float, fx: np.ndarray, fz: np.ndarray,
+                      fy_axles: tuple[float, float], mu: float, believed: np.ndarray) -> float:
         """v_x from a_x integration corrected by the believed wheels (a substituted wheel
         speed is not evidence; ``estimator_maths.corrected_speed``); the first step starts
         from the believed wheels' median."""
         cfg, v = self.cfg, self.v
-        wheel_vx = maths.wheel_speed_estimates(np.asarray(s.wheel_speed, dtype=float),
-                                               v.wheel_radius, self.vy, r, delta, self.x, self.y)
+        wheel_vx = maths.wheel_speed_estimates(wheel_speed, v.wheel_radius, self.vy, r, delta,
+                                               self.x, self.y)
         if self.vx is None:
             self.vx = float(np.median(wheel_vx[believed] if believed.any() else wheel_vx))
             return self.vx
@@ -301,8 +303,8 @@ class VehicleStateEstimator:
         torque_free = wheel_torque <= cfg.free_wheel_drive_slip * v.wheel_radius \
             * v.longitudinal_stiffness
         self.vx = maths.corrected_speed(
-            self.vx, self.vy, cfg.period, ax, r, wheel_vx, torque_free,
-            np.asarray(s.brake_pressure, dtype=float), believed, fx, fz, self._static_fz,
+            self.vx, self.vy, cfg.period, ax, r, wheel_vx, torque_free, brake_pressure, believed,
+            fx, fz, self._static_fz,
             fy_axles[0], fy_axles[1], mu, v.longitudinal_stiffness, cfg.free_wheel_pressure,
             cfg.free_wheel_slip, cfg.linear_utilisation, cfg.speed_gain_free,
             cfg.speed_gain_braked)
