@@ -54,6 +54,14 @@ class Fields:
     def _name(self, key: str) -> str:
         return field_name(self._where, key)
 
+    @property
+    def where(self) -> str:
+        """The mapping's location in messages (``file.yaml: families[0]``)."""
+        return self._where
+
+    def keys(self) -> list[str]:
+        return list(self._data)
+
     def has(self, key: str) -> bool:
         return key in self._data
 

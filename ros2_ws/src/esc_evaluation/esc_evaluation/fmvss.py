@@ -14,7 +14,6 @@ direction stands for the standard's three.
 import argparse
 from datetime import UTC, datetime
 import json
-import math
 import os
 from pathlib import Path
 import sys
@@ -25,20 +24,12 @@ matplotlib.use('Agg')
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from esc_common.vehicle import GRAVITY  # noqa: E402
 from esc_evaluation import fmvss126 as f  # noqa: E402
-from esc_evaluation.runs import RunData, execute, load, runner, vehicle_names  # noqa: E402
+from esc_evaluation.runs import execute, load, runner, vehicle_names  # noqa: E402
 from esc_plant_sim.scenario import load_scenario  # noqa: E402
 from esc_supervisor.supervisor import VARIANTS  # noqa: E402
 
 SIS, SWD = 'fmvss126_slowly_increasing_steer', 'fmvss126_sine_with_dwell'
-
-
-def corrected_ay(run: RunData) -> np.ndarray:
-    """Lateral acceleration corrected for roll (the accelerometer rolls with the body;
-    the test instrumentation measures roll) and placed at the C.G. (it is)."""
-    roll = run.truth['roll']
-    return (run.sensors['ay'] - GRAVITY * np.sin(roll)) / np.cos(roll)
 
 
 def plot(results: list[dict], a_deg: float, path: Path, title: str) -> None:
@@ -103,8 +94,7 @@ def main(argv: list[str] | None = None) -> int:
             progress(f'slowly increasing steer, {direction}')
             run = load(execute(SIS, variant, {'driver.steering.direction': direction},
                                bags / f'sis_{direction}', session, args.vehicle, args.plant_vehicle))
-            angles.append(math.degrees(f.characteristic_angle(
-                run.sensors['steering_wheel_angle'], corrected_ay(run), 50.0)))
+            angles.append(f.sis_angle_deg(run))
         a_deg = round(float(np.mean(angles)), 1)
         amplitudes = args.amplitudes or f.amplitude_series(a_deg)
         steer_start = load_scenario(SWD).spec['steering']['start_s']
@@ -118,9 +108,7 @@ def main(argv: list[str] | None = None) -> int:
                                                   'driver.steering.direction': direction},
                                    bags / f'swd_{direction}_{amp:.1f}', session, args.vehicle,
                                    args.plant_vehicle))
-                result = f.evaluate_sine_with_dwell(run.time, run.sensors['steering_wheel_angle'],
-                                                    run.sensors['yaw_rate'], corrected_ay(run),
-                                                    amp, a_deg, steer_start)
+                result = f.swd_result(run, amp, a_deg, steer_start)
                 results.append(result.as_dict())
     required = [r for r in results if r['responsiveness_required']]
     margins = {

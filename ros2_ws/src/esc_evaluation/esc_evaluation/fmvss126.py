@@ -22,6 +22,7 @@ import numpy as np
 from scipy.signal import butter, sosfiltfilt
 
 from esc_common.vehicle import GRAVITY
+from esc_evaluation.run_data import RunData
 
 DEG = math.pi / 180.0
 STEER_CUTOFF_HZ = 10.0
@@ -91,6 +92,12 @@ class SwdResult:
         return {**asdict(self), 'passed': self.passed}
 
 
+def corrected_ay(ay: np.ndarray, roll: np.ndarray) -> np.ndarray:
+    """Lateral acceleration corrected for roll (the accelerometer rolls with the body;
+    the test instrumentation measures roll) and placed at the C.G. (it is)."""
+    return (np.asarray(ay) - GRAVITY * np.sin(roll)) / np.cos(roll)
+
+
 def evaluate_sine_with_dwell(t: np.ndarray, steer: np.ndarray, yaw_rate: np.ndarray,
                              ay_corrected: np.ndarray, amplitude_deg: float, a_deg: float,
                              steer_start: float) -> SwdResult:
@@ -157,3 +164,18 @@ def amplitude_series(a_deg: float) -> list[float]:
         out.append(round(amp, 1))
         k += 1
     return out
+
+
+def sis_angle_deg(run: RunData) -> float:
+    """A of one slowly-increasing-steer run (deg), from its sensors and roll."""
+    fs = 1.0 / float(np.median(np.diff(run.time)))
+    return math.degrees(characteristic_angle(run.sensors['steering_wheel_angle'],
+                                             corrected_ay(run.sensors['ay'], run.truth['roll']), fs))
+
+
+def swd_result(run: RunData, amplitude_deg: float, a_deg: float, steer_start: float) -> SwdResult:
+    """The verdict of one recorded sine-with-dwell run."""
+    return evaluate_sine_with_dwell(run.time, run.sensors['steering_wheel_angle'],
+                                    run.sensors['yaw_rate'],
+                                    corrected_ay(run.sensors['ay'], run.truth['roll']),
+                                    amplitude_deg, a_deg, steer_start)

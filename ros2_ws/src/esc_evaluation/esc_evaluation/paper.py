@@ -21,7 +21,8 @@ matplotlib.use('Agg')
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from esc_evaluation.runs import RunData, execute, load, run_metrics, runner, vehicle_names  # noqa: E402
+from esc_evaluation.run_data import RunData, run_metrics  # noqa: E402
+from esc_evaluation.runs import execute, load, runner, vehicle_names  # noqa: E402
 from esc_plant_sim.scenario import load_scenario  # noqa: E402
 
 HIGH, LOW = 'paper_high_mu_turn_brake', 'paper_low_mu_slalom_brake'

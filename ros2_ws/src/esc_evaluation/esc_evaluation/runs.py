@@ -5,15 +5,13 @@ from a bag, not from memory."""
 import argparse
 from collections.abc import Iterator
 import contextlib
-from dataclasses import dataclass
 from pathlib import Path
 
-import numpy as np
-
 from esc_bringup.bus_session import BusSession
-from esc_common import metrics, topics
+from esc_common import topics
 from esc_common.validation import ConfigError
 from esc_common.vehicle import load_vehicle
+from esc_evaluation.run_data import RunData
 from esc_pipeline.closed_loop import run_closed_loop
 from esc_plant_sim.plant_model import load_plant_vehicle
 from esc_ros.adapters import ESC_TOPICS, offline_messages
@@ -75,17 +73,6 @@ def execute(scenario: str, variant: str | None, overrides: dict, path: Path,
     return write_offline_bag(scenario, variant, overrides, path, vehicle, plant_vehicle)
 
 
-@dataclass
-class RunData:
-    """Time series of one recorded run (SI)."""
-
-    time: np.ndarray
-    truth: dict[str, np.ndarray]
-    sensors: dict[str, np.ndarray]
-    command: dict[str, np.ndarray] | None
-    brakes: dict[str, np.ndarray] | None
-
-
 TRUTH = ('vx', 'vy', 'beta', 'yaw_rate', 'ay', 'roll', 'x', 'y', 'yaw', 'steering_wheel_angle',
          'brake_pressure', 'lateral_displacement')
 SENSORS = ('steering_wheel_angle', 'yaw_rate', 'ay')
@@ -101,31 +88,3 @@ def load(bag: Path) -> RunData:
     has_esc = len(command['step']) > 0
     return RunData(truth['stamp'] * 1e-9, truth, sensors, command if has_esc else None,
                    brakes if has_esc else None)
-
-
-def path_deviation(run: RunData) -> float:
-    """m, largest distance between the car's path and the path of the reference car
-    (heading integrated from r_d, course = heading + beta_d, at the car's own speed)."""
-    if run.command is None:
-        return float('nan')
-    n = min(len(run.time), len(run.command['step']))
-    t = run.time[:n]
-    dt = np.diff(t, prepend=t[0])
-    speed = np.hypot(run.truth['vx'][:n], run.truth['vy'][:n])
-    heading = np.cumsum(run.command['yaw_rate_desired'][:n] * dt)
-    course = heading + run.command['beta_desired'][:n]
-    x = run.truth['x'][0] + np.cumsum(speed * np.cos(course) * dt)
-    y = run.truth['y'][0] + np.cumsum(speed * np.sin(course) * dt)
-    return float(np.max(np.hypot(run.truth['x'][:n] - x, run.truth['y'][:n] - y)))
-
-
-def run_metrics(run: RunData) -> dict:
-    """The shared metrics of one run, from its bag, and the path deviation."""
-    t = run.truth
-    if run.command is None:
-        return metrics.run_summary(run.time, t['beta'], t['vx'], t['vy'])
-    n = len(run.command['step'])
-    out = metrics.run_summary(run.time, t['beta'], t['vx'], t['vy'], t['yaw_rate'][:n],
-                              run.command['mz'], run.command['yaw_rate_desired'])
-    out['path_deviation_m'] = path_deviation(run)
-    return out
