@@ -17,6 +17,10 @@
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-scipy</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
+  <exec_depend>esc_estimators</exec_depend>
+  <!-- campaigns: Parquet rows, progress bar; Ray itself comes from PyPI (requirements.in) -->
+  <exec_depend>python3-pyarrow</exec_depend>
+  <exec_depend>python3-tqdm</exec_depend>
   <test_depend>python3-pytest</test_depend>
 
   <export>

@@ -1,3 +1,5 @@
+from glob import glob
+
 from setuptools import find_packages, setup
 
 package_name = 'esc_evaluation'
@@ -9,6 +11,7 @@ setup(
     data_files=[
         ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
         ('share/' + package_name, ['package.xml']),
+        ('share/' + package_name + '/campaigns', glob('campaigns/*.yaml')),
     ],
     install_requires=['setuptools'],
     zip_safe=True,
@@ -21,5 +24,6 @@ setup(
         'reproduce_paper = esc_evaluation.paper:main',
         'fmvss126 = esc_evaluation.fmvss:main',
         'fault_table = esc_evaluation.fault_suite:main',
+        'campaign = esc_evaluation.campaign:main',
     ]},
 )

@@ -39,11 +39,16 @@ def row_metrics(run: RunData, inputs: dict[str, Any], swd: fm.SwdResult | None) 
     out.update({'rms_yaw_rate_error': None, 'peak_abs_mz': 0.0, 'integral_abs_mz': 0.0,
                 'max_delta_mz': 0.0, 'path_deviation_m': None, 'steps_active_below_half_g': 0})
     if run.command is not None:
-        n = len(run.command['step'])
-        mz = run.command['mz']
-        rms, _ = metrics.yaw_rate_error(t['yaw_rate'][:n], run.command['yaw_rate_desired'])
+        # the commands the plant applied: a bus bag also holds the one for the last
+        # sample, after which the run ends
+        applied = run.command['step'] < len(run.time) - 1
+        command = {k: v[applied] for k, v in run.command.items()}
+        run = RunData(run.time, t, run.sensors, command, run.brakes)
+        n = len(command['step'])
+        mz = command['mz']
+        rms, _ = metrics.yaw_rate_error(t['yaw_rate'][command['step']], command['yaw_rate_desired'])
         peak, integral = metrics.moment_usage(mz, float(np.median(np.diff(run.time))))
-        low_ay = np.abs(t['ay'][run.command['step']]) < NORMAL_AY
+        low_ay = np.abs(t['ay'][command['step']]) < NORMAL_AY
         out.update({'rms_yaw_rate_error': rms, 'peak_abs_mz': peak, 'integral_abs_mz': integral,
                     'max_delta_mz': float(np.max(np.abs(np.diff(mz)))) if n > 1 else 0.0,
                     'path_deviation_m': path_deviation(run),

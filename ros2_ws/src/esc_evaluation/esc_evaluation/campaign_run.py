@@ -34,7 +34,7 @@ from esc_evaluation import campaign_metrics
 from esc_evaluation import fmvss126 as fm
 from esc_evaluation.campaign_spec import SWD, CampaignSpec
 from esc_evaluation.run_data import RunData, from_closed_loop
-from esc_pipeline.closed_loop import run_closed_loop
+from esc_pipeline.closed_loop import ClosedLoopRun, run_closed_loop
 from esc_pipeline.oracle import run_oracle
 from esc_plant_sim.scenario import scenario_path
 from esc_plant_sim.sensors import SensorNoise, noise_profile
@@ -126,7 +126,7 @@ def resolve(run: dict[str, Any], spec: CampaignSpec, version: str) -> dict[str, 
     car = factors.get('vehicle', scenario['vehicle'])
     noise = factors.get('noise', 'ideal')
     inputs = {
-        'campaign': spec.name, 'family': run['family'], 'scenario': run['scenario'],
+        'family': run['family'], 'scenario': run['scenario'],
         'direction': run['direction'], 'variant': run['variant'], 'point': run['point'],
         'factors': factors, 'design': run['design'], 'normal_driving': run['normal_driving'],
         'scenario_data': scenario, 'scenario_overrides': run['scenario_overrides'],
@@ -149,7 +149,7 @@ def run_id(inputs: dict[str, Any]) -> str:
 
 
 # ---- on the worker -------------------------------------------------------------------
-def _write_inputs(inputs: dict[str, Any], folder: Path) -> dict[str, Path]:
+def write_inputs(inputs: dict[str, Any], folder: Path) -> dict[str, Path]:
     paths = {}
     for key, description, side in (('plant_vehicle', PLANT_PHYSICS, 'plant'),
                                    ('esc_vehicle', ESC_CALIBRATION, 'esc')):
@@ -180,18 +180,21 @@ def _characteristic_angle(inputs: dict, paths: dict[str, Path]) -> float:
     return round(float(np.mean(angles)), 1)
 
 
-def simulate(inputs: dict[str, Any], paths: dict[str, Path], variant: str,
-             scenario_overrides: dict, oracle: bool = False) -> RunData:
+def closed_loop(inputs: dict[str, Any], paths: dict[str, Path], variant: str,
+                scenario_overrides: dict, oracle: bool = False) -> ClosedLoopRun:
     """The run's closed loop with ``variant`` ('none': no ESC; ``oracle``: the oracle ESC)."""
     args = dict(scenario_overrides=scenario_overrides, noise=_noise(inputs))
     if oracle:
-        run = run_oracle(paths['scenario_data'], variant, paths['esc'], paths['plant'],
-                         inputs['esc_config'], **args)
-    else:
-        run = run_closed_loop(paths['scenario_data'], None if variant == 'none' else variant,
-                              esc_vehicle=paths['esc'], plant_vehicle=paths['plant'],
-                              overrides=inputs['esc_config'], **args)
-    return from_closed_loop(run)
+        return run_oracle(paths['scenario_data'], variant, paths['esc'], paths['plant'],
+                          inputs['esc_config'], **args)
+    return run_closed_loop(paths['scenario_data'], None if variant == 'none' else variant,
+                           esc_vehicle=paths['esc'], plant_vehicle=paths['plant'],
+                           overrides=inputs['esc_config'], **args)
+
+
+def simulate(inputs: dict[str, Any], paths: dict[str, Path], variant: str,
+             scenario_overrides: dict, oracle: bool = False) -> RunData:
+    return from_closed_loop(closed_loop(inputs, paths, variant, scenario_overrides, oracle))
 
 
 def run_overrides(inputs: dict[str, Any], paths: dict[str, Path]) -> tuple[dict, dict]:
@@ -222,7 +225,7 @@ def execute(inputs: dict[str, Any]) -> dict[str, Any]:
     row: dict[str, Any] = {'run_id': run_id(inputs), 'error': ''}
     try:
         with tempfile.TemporaryDirectory(prefix='esc_campaign_') as scratch:
-            paths = _write_inputs(inputs, Path(scratch))
+            paths = write_inputs(inputs, Path(scratch))
             overrides, found = run_overrides(inputs, paths)
             row.update(found)
             result = evaluate(simulate(inputs, paths, inputs['variant'], overrides), inputs, found)
@@ -255,3 +258,18 @@ def classify(inputs: dict, paths: dict[str, Path], overrides: dict, found: dict)
             'oracle_passed': oracle['passed'],
             'oracle_peak_abs_beta_deg': oracle['peak_abs_beta_deg']}
 
+
+def record(inputs: dict[str, Any], bag: Path) -> Path:
+    """The run recorded as a bag with the bus's topics (offline, the row's own inputs)."""
+    from esc_ros.adapters import ESC_TOPICS, offline_messages
+    from esc_ros.offline_bag import write_recording
+    with tempfile.TemporaryDirectory(prefix='esc_campaign_') as scratch:
+        paths = write_inputs(inputs, Path(scratch))
+        overrides, _ = run_overrides(inputs, paths)
+        run = closed_loop(inputs, paths, inputs['variant'], overrides)
+    with_esc = inputs['variant'] != 'none'
+    return write_recording(run.recording, bag, extra_topics=ESC_TOPICS if with_esc else (),
+                           extra=offline_messages(run.outputs),
+                           custom_data={'recorder': 'esc_evaluation campaign rerun',
+                                        'scenario': inputs['scenario'], 'variant': inputs['variant'],
+                                        'vehicle': inputs['car'], 'run_id': run_id(inputs)})

@@ -1,0 +1,29 @@
+"""The task a Ray worker runs for one campaign row.
+
+Ray sends this module's function by value (``cloudpickle.register_pickle_by_value``), so
+a worker needs no installed or sourced workspace to unpickle it: on a cluster the
+workspace's ``src`` folder arrives as the job's ``working_dir`` (Ray's runtime
+environment), and the task puts each package folder in it on ``sys.path`` before it
+imports the campaign's code. Where the workspace is sourced (a local Ray), the imports
+find it as they are. The numba cache is each worker's own (``esc_common.jit``: a cache
+folder per version of the compiled code); a worker that has none compiles once.
+"""
+from typing import Any
+
+
+def run_row(inputs: dict[str, Any]) -> dict[str, Any]:
+    import os
+    import sys
+    try:
+        import esc_evaluation.campaign_run  # noqa: F401
+    except ImportError:
+        root = os.getcwd()
+        for name in sorted(os.listdir(root)):
+            if name.startswith('esc_') and os.path.isdir(os.path.join(root, name, name)):
+                sys.path.insert(0, os.path.join(root, name))
+    from esc_evaluation.campaign_run import execute
+    return execute(inputs)
+
+
+def noop() -> None:
+    """A task that does nothing: Ray's own per-task cost (bench_campaign)."""
