@@ -80,7 +80,7 @@ def start_ray(workers: int, address: str | None):
                  logging_level=logging.WARNING)
         reaper = subprocess.Popen([sys.executable, '-m', 'esc_evaluation.ray_reaper', str(os.getpid())],
                                   stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL,
-                                  start_new_session=True)
+                                  stderr=subprocess.DEVNULL, start_new_session=True)
     return ray, ray.remote(num_cpus=1, max_retries=0)(campaign_worker.run_row), reaper
 
 

@@ -5,6 +5,7 @@ runs. Pure Python: no ROS, no Ray.
     name: ci
     seed: 7
     design: {kind: sobol, samples: 8}     # grid | sobol | halton | lhs | saltelli
+                                          # (a family may set its own samples)
     variants: [proposed, conventional, rule_based]
     criteria: {peak_abs_beta_deg: 10.0}
     factors:                              # every family's, unless it sets its own
@@ -20,7 +21,8 @@ A factor is ``{values: [...]}`` (levels, numbers or names) or ``{range: [low, hi
 (continuous; a grid needs ``levels: n`` as well). A grid crosses every level of every
 factor; the sampling designs draw ``samples`` points of the factors' unit cube
 (``scipy.stats.qmc``, seeded per family) and map each coordinate onto a range or onto a
-level. ``saltelli`` draws the A, B and AB_i matrices of Saltelli's scheme, so that the
+level, in the order the factors are written (reordering them draws other points).
+``saltelli`` draws the A, B and AB_i matrices of Saltelli's scheme, so that the
 report can give Sobol indices. Every point runs in each of the family's directions and
 with each variant, with identical inputs otherwise (paired comparisons).
 """
@@ -102,6 +104,7 @@ class Family:
     directions: tuple[str, ...]
     factors: tuple[Factor, ...]
     normal_driving: bool
+    samples: int | None = None          # a sampling design's points (None: the spec's)
 
 
 @dataclass(frozen=True)
@@ -187,11 +190,22 @@ def _family(fields: Fields, common: dict[str, Factor | None], design: str) -> Fa
             raise ConfigError(f'{fields.where}.directions: {d!r} is not left or right')
     own = _factors(fields.sub('factors') if fields.has('factors') else None, design)
     normal = fields.flag('normal_driving', default=False)
+    samples = None
+    if fields.has('samples'):
+        if design == 'grid':
+            raise ConfigError(f'{fields.where}.samples: a grid design has no samples')
+        samples = int(fields.number('samples', 1, 1e6))
+        _check_samples(samples, design, f'{fields.where}.samples')
     fields.finish()
     factors = {k: v for k, v in {**common, **own}.items() if v is not None}
     if 'amplitude_A' in factors and scenario != SWD:
         raise ConfigError(f'{fields.where}: factor amplitude_A applies to {SWD} only')
-    family = Family(name, scenario, directions, tuple(factors.values()), normal)
+    family = Family(name, scenario, directions, tuple(factors.values()), normal, samples)
+    for direction in directions:
+        try:
+            scenario_overrides(family, {}, direction)
+        except ConfigError as err:
+            raise ConfigError(f'{fields.where}.directions: {err}') from err
     for factor in family.factors:                   # every level must make a valid run
         for value in (factor.grid() if not factor.continuous or factor.levels else
                       [factor.low, factor.high]):
@@ -200,6 +214,11 @@ def _family(fields: Fields, common: dict[str, Factor | None], design: str) -> Fa
             except ConfigError as err:
                 raise ConfigError(f'{fields.where}: factor {factor.name} = {value!r}: {err}') from err
     return family
+
+
+def _check_samples(samples: int, design: str, where: str) -> None:
+    if design in ('sobol', 'saltelli') and samples & (samples - 1):
+        raise ConfigError(f"{where}: {samples} must be a power of 2 for {design} (Sobol' points)")
 
 
 def parse_spec(data: dict[str, Any], path: Path | None = None) -> CampaignSpec:
@@ -213,8 +232,8 @@ def parse_spec(data: dict[str, Any], path: Path | None = None) -> CampaignSpec:
     design = design_fields.text('kind', DESIGNS)
     samples = int(design_fields.number('samples', 1, 1e6)) if design != 'grid' else 0
     design_fields.finish()
-    if design == 'saltelli' and samples & (samples - 1):
-        raise ConfigError(f'{where} design.samples: {samples} must be a power of 2 for saltelli')
+    if design != 'grid':
+        _check_samples(samples, design, f'{where} design.samples')
     variants = tuple(top.raw('variants', default=['proposed']))
     for v in variants:
         if v not in (*VARIANTS, 'none'):
@@ -322,8 +341,9 @@ def design_points(spec: CampaignSpec, index: int, family: Family) -> list[tuple[
                 for combo in itertools.product(*(f.grid() for f in factors))]
     d = len(factors)
     seed = spec.seed + 1000 * index
+    samples = family.samples or spec.samples
     if spec.design == 'saltelli':
-        base = qmc.Sobol(2 * d, scramble=True, seed=seed).random(spec.samples)
+        base = qmc.Sobol(2 * d, scramble=True, seed=seed).random(samples)
         a, b = base[:, :d], base[:, d:]
         blocks = [('A', -1, a), ('B', -1, b)]
         for i in range(d):
@@ -336,7 +356,7 @@ def design_points(spec: CampaignSpec, index: int, family: Family) -> list[tuple[
     engine = {'sobol': lambda: qmc.Sobol(d, scramble=True, seed=seed),
               'halton': lambda: qmc.Halton(d, scramble=True, seed=seed),
               'lhs': lambda: qmc.LatinHypercube(d, seed=seed)}[spec.design]()
-    units = engine.random(spec.samples)
+    units = engine.random(samples)
     return [({f.name: f.at(u) for f, u in zip(factors, row, strict=True)}, {'sample': j})
             for j, row in enumerate(units)]
 

@@ -18,7 +18,8 @@ POLL_S = 0.5
 
 
 def _processes() -> dict[int, tuple[int, str]]:
-    """pid -> (parent pid, start time in clock ticks: tells a reused pid apart)."""
+    """pid -> (parent pid, start time in clock ticks: tells a reused pid apart); a zombie
+    (exited, not yet reaped by its parent) is not there."""
     out = {}
     for entry in Path('/proc').iterdir():
         if not entry.name.isdigit():
@@ -28,7 +29,8 @@ def _processes() -> dict[int, tuple[int, str]]:
         except OSError:
             continue
         fields = stat[stat.rindex(')') + 2:].split()
-        out[int(entry.name)] = (int(fields[1]), fields[19])
+        if fields[0] != 'Z':
+            out[int(entry.name)] = (int(fields[1]), fields[19])
     return out
 
 
