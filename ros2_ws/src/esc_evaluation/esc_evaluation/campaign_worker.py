@@ -15,13 +15,17 @@ def run_row(inputs: dict[str, Any]) -> dict[str, Any]:
     import os
     import sys
     try:
-        import esc_evaluation.campaign_run  # noqa: F401
+        from esc_evaluation.campaign_run import execute
     except ImportError:
+        # the working_dir is on sys.path, where each package folder (holding setup.py
+        # and the package) imports as an empty namespace package: forget those
         root = os.getcwd()
         for name in sorted(os.listdir(root)):
             if name.startswith('esc_') and os.path.isdir(os.path.join(root, name, name)):
                 sys.path.insert(0, os.path.join(root, name))
-    from esc_evaluation.campaign_run import execute
+        for module in [m for m in sys.modules if m.startswith('esc_')]:
+            del sys.modules[module]
+        from esc_evaluation.campaign_run import execute
     return execute(inputs)
 
 
