@@ -15,6 +15,8 @@ error. ``--bus-sample N`` re-runs N random rows on the ROS 2 bus (lockstep, each
 own ROS_DOMAIN_ID) and checks that they equal the offline rows.
 """
 import argparse
+from collections.abc import Callable
+from datetime import UTC, datetime
 import json
 import logging
 import math
@@ -28,6 +30,7 @@ import tempfile
 import time
 from typing import Any
 
+from esc_common.reports import machine
 from esc_common.validation import ConfigError
 from esc_evaluation import campaign_run as cr
 from esc_evaluation.campaign_spec import CampaignSpec, expand, load_spec
@@ -84,6 +87,27 @@ def start_ray(workers: int, address: str | None):
     return ray, ray.remote(num_cpus=1, max_retries=0)(campaign_worker.run_row), reaper
 
 
+def drive(ray, remote, items: list[tuple[int, dict]], window: int,
+          finished: Callable[[int, dict, dict], None]) -> None:
+    """Run every (index, inputs) of ``items`` as a task of ``remote`` with at most
+    ``window`` in flight, handing each result to ``finished`` as it arrives; a task whose
+    worker died gives a row with that error."""
+    queue = list(reversed(items))
+    pending: dict[Any, tuple[int, dict]] = {}
+    while queue or pending:
+        while queue and len(pending) < window:
+            n, item = queue.pop()
+            pending[remote.remote(item)] = (n, item)
+        ready, _ = ray.wait(list(pending), num_returns=1, timeout=1.0)
+        for ref in ready:
+            n, item = pending.pop(ref)
+            try:
+                result = ray.get(ref)
+            except Exception as err:           # the worker itself died
+                result = {'run_id': cr.run_id(item), 'error': f'worker: {type(err).__name__}: {err}'}
+            finished(n, item, result)
+
+
 def provenance(version: str) -> dict[str, str]:
     return {'code_version': version, 'git_commit': cr.git_commit(cr.source_root()),
             'versions': json.dumps(cr.package_versions(), sort_keys=True)}
@@ -122,24 +146,14 @@ def run_campaign(spec: CampaignSpec, out: Path, workers: int, address: str | Non
     try:
         ray, remote, reaper = start_ray(workers, address)
         window = WINDOW_PER_WORKER * max(1, int(ray.cluster_resources().get('CPU', workers)))
-        queue = list(reversed(todo))
-        pending: dict[Any, tuple[int, dict]] = {}
-        while queue or pending:
-            while queue and len(pending) < window:
-                n, item = queue.pop()
-                pending[remote.remote(item)] = (n, item)
-            ready, _ = ray.wait(list(pending), num_returns=1, timeout=1.0)
-            for ref in ready:
-                n, item = pending.pop(ref)
-                try:
-                    result = ray.get(ref)
-                except Exception as err:           # the worker itself died
-                    result = {'run_id': cr.run_id(item), 'error': f'worker: {type(err).__name__}: {err}'}
-                store.add(make_record(spec.name, item, result, n, meta))
-                counts['computed'] += 1
-                counts['errors'] += bool(result.get('error'))
-                bar.update(1)
-                bar.set_postfix(errors=counts['errors'], refresh=False)
+
+        def finished(n: int, item: dict, result: dict) -> None:
+            store.add(make_record(spec.name, item, result, n, meta))
+            counts['computed'] += 1
+            counts['errors'] += bool(result.get('error'))
+            bar.update(1)
+            bar.set_postfix(errors=counts['errors'], refresh=False)
+        drive(ray, remote, todo, window, finished)
     except KeyboardInterrupt:
         counts['interrupted'] = _SIGNALLED[-1] if _SIGNALLED else 'SIGINT'
         _say(f'{counts["interrupted"]}: stopping; every finished row is kept, a new start resumes')
@@ -291,9 +305,12 @@ def main(argv: list[str] | None = None) -> int:
         print(f'campaign: {err}', file=sys.stderr)
         return 2
     out = Path(args.out or f'results/campaigns/{spec.name}')
-    started = time.monotonic()
+    started, cpu = time.monotonic(), time.process_time()
     counts = run_campaign(spec, out, args.workers, args.address, args.limit, not args.no_progress)
-    counts['wall_time_s'] = time.monotonic() - started
+    counts.update(wall_time_s=time.monotonic() - started, driver_cpu_s=time.process_time() - cpu,
+                  workers=args.workers if not args.address else None, address=args.address,
+                  machine=machine(), finished_at=datetime.now(UTC).isoformat(timespec='seconds'))
+    (out / 'campaign.json').write_text(json.dumps(counts, indent=1) + '\n')
     _say(f'{counts["computed"]} rows computed ({counts["errors"]} with an error), '
          f'{counts["skipped"]} skipped, in {counts["wall_time_s"]:.1f} s; rows: {out}')
     if counts['interrupted']:
