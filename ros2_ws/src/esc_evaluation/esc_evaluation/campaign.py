@@ -115,8 +115,8 @@ def provenance(version: str) -> dict[str, str]:
 
 def plan(spec: CampaignSpec) -> tuple[list[dict[str, Any]], str]:
     """Every run's resolved inputs, and the code version they carry."""
-    version = cr.code_version()
-    return [cr.resolve(run, spec, version) for run in expand(spec)], version
+    version, files = cr.code_version(), cr.Files()
+    return [cr.resolve(run, spec, version, files) for run in expand(spec)], version
 
 
 def run_campaign(spec: CampaignSpec, out: Path, workers: int, address: str | None,

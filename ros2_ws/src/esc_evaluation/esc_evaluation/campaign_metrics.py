@@ -7,7 +7,9 @@ Criteria, each with a margin (negative: missed) where it has a size:
   1.750 s <= 20 % of the peak; lateral displacement at BOS + 1.07 s >= 1.83 m from 5A.
   They are the regulation's only at its 80 km/h on a high-friction surface; elsewhere
   the row says ``fmvss126-style``;
-- normal driving (a family marked so): no corrective moment while |a_y| < 0.5 g.
+- normal driving (a family marked so): no corrective moment while |a_y| stays below half
+  of what the road under the car allows (0.5 mu g, mu of the lowest wheel): 0.5 g on dry
+  asphalt, 0.1 g on ice, where a car at 0.3 g is already past its limit.
 """
 from typing import Any
 
@@ -22,7 +24,8 @@ from esc_evaluation.run_data import RunData, path_deviation
 FMVSS_SPEED_KMH = (78.0, 82.0)
 #: the regulation's surface: peak friction coefficient 0.9 (ASTM E1337 PFC)
 FMVSS_MIN_MU = 0.9
-NORMAL_AY = 0.5 * GRAVITY
+#: normal driving: |a_y| below this share of the road's friction
+NORMAL_SHARE = 0.5
 
 
 def fmvss_label(inputs: dict[str, Any]) -> str:
@@ -37,7 +40,7 @@ def row_metrics(run: RunData, inputs: dict[str, Any], swd: fm.SwdResult | None) 
     t = run.truth
     out: dict[str, Any] = metrics.run_summary(run.time, t['beta'], t['vx'], t['vy'])
     out.update({'rms_yaw_rate_error': None, 'peak_abs_mz': 0.0, 'integral_abs_mz': 0.0,
-                'max_delta_mz': 0.0, 'path_deviation_m': None, 'steps_active_below_half_g': 0})
+                'max_delta_mz': 0.0, 'path_deviation_m': None, 'steps_active_in_normal_driving': 0})
     if run.command is not None:
         # the commands the plant applied: a bus bag also holds the one for the last
         # sample, after which the run ends
@@ -48,16 +51,17 @@ def row_metrics(run: RunData, inputs: dict[str, Any], swd: fm.SwdResult | None) 
         mz = command['mz']
         rms, _ = metrics.yaw_rate_error(t['yaw_rate'][command['step']], command['yaw_rate_desired'])
         peak, integral = metrics.moment_usage(mz, float(np.median(np.diff(run.time))))
-        low_ay = np.abs(t['ay'][command['step']]) < NORMAL_AY
+        road = np.min(np.atleast_2d(t['mu'])[command['step']], axis=1)
+        low_ay = np.abs(t['ay'][command['step']]) < NORMAL_SHARE * road * GRAVITY
         out.update({'rms_yaw_rate_error': rms, 'peak_abs_mz': peak, 'integral_abs_mz': integral,
                     'max_delta_mz': float(np.max(np.abs(np.diff(mz)))) if n > 1 else 0.0,
                     'path_deviation_m': path_deviation(run),
-                    'steps_active_below_half_g': int(np.count_nonzero((mz != 0.0) & low_ay))})
+                    'steps_active_in_normal_driving': int(np.count_nonzero((mz != 0.0) & low_ay))})
     limit = inputs['criteria']['peak_abs_beta_deg']
     out['beta_margin_deg'] = limit - out['peak_abs_beta_deg']
     checks = [out['beta_margin_deg'] >= 0.0, not out['spin_out']]
     if inputs['normal_driving']:
-        checks.append(out['steps_active_below_half_g'] == 0)
+        checks.append(out['steps_active_in_normal_driving'] == 0)
     if swd is not None:
         out.update({'fmvss': fmvss_label(inputs), 'yaw_ratio_1000': swd.yaw_ratio_1000,
                     'yaw_ratio_1750': swd.yaw_ratio_1750,

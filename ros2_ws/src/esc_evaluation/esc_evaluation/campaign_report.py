@@ -89,31 +89,38 @@ def _variants(rows: list[dict]) -> list[str]:
 
 
 def heat_maps(rows: list[dict], path: Path) -> bool:
-    """Worst peak |beta| per (mu, entry speed) cell, one panel per variant."""
+    """Median and worst peak |beta| per (mu, entry speed) cell, one column per variant."""
     use = [r for r in rows if r['mu'] is not None and r['speed_kmh'] is not None and not r['error']]
     if len(use) < 4:
         return False
     variants = _variants(use)
-    mu = np.array([r['mu'] for r in use])
-    speed = np.array([r['speed_kmh'] for r in use])
-    mu_edges = np.linspace(mu.min(), mu.max() + 1e-9, HEAT_BINS + 1)
-    sp_edges = np.linspace(speed.min(), speed.max() + 1e-9, HEAT_BINS + 1)
-    fig, axes = plt.subplots(1, len(variants), figsize=(4.6 * len(variants), 4), squeeze=False)
-    image = None
-    for ax, variant in zip(axes[0], variants, strict=True):
-        grid = np.full((HEAT_BINS, HEAT_BINS), np.nan)
+    mu_edges = np.linspace(min(r['mu'] for r in use), max(r['mu'] for r in use) + 1e-9, HEAT_BINS + 1)
+    sp_edges = np.linspace(min(r['speed_kmh'] for r in use), max(r['speed_kmh'] for r in use) + 1e-9,
+                           HEAT_BINS + 1)
+    fig, axes = plt.subplots(2, len(variants), figsize=(4.2 * len(variants), 7.5), squeeze=False,
+                             sharex=True, sharey=True)
+    for col, variant in enumerate(variants):
+        cells = defaultdict(list)
         for r in use:
-            if r['variant'] != variant:
-                continue
-            i = min(np.searchsorted(mu_edges, r['mu'], 'right') - 1, HEAT_BINS - 1)
-            j = min(np.searchsorted(sp_edges, r['speed_kmh'], 'right') - 1, HEAT_BINS - 1)
-            grid[j, i] = np.nanmax([grid[j, i], r['peak_abs_beta_deg']])
-        image = ax.imshow(grid, origin='lower', aspect='auto', cmap='magma_r', vmin=0.0, vmax=20.0,
-                          extent=(mu_edges[0], mu_edges[-1], sp_edges[0], sp_edges[-1]))
-        ax.set_title(variant)
-        ax.set_xlabel('road mu')
-        ax.set_ylabel('entry speed [km/h]')
-    fig.colorbar(image, ax=axes[0].tolist(), label='worst peak |beta| in the cell [deg] (clipped at 20)')
+            if r['variant'] == variant:
+                i = min(np.searchsorted(mu_edges, r['mu'], 'right') - 1, HEAT_BINS - 1)
+                j = min(np.searchsorted(sp_edges, r['speed_kmh'], 'right') - 1, HEAT_BINS - 1)
+                cells[j, i].append(r['peak_abs_beta_deg'])
+        for row, (label, reduce, top) in enumerate((('median', np.median, 10.0), ('worst', np.max, 20.0))):
+            grid = np.full((HEAT_BINS, HEAT_BINS), np.nan)
+            for (j, i), values in cells.items():
+                grid[j, i] = reduce(values)
+            ax = axes[row, col]
+            image = ax.imshow(grid, origin='lower', aspect='auto', cmap='magma_r', vmin=0.0, vmax=top,
+                              extent=(mu_edges[0], mu_edges[-1], sp_edges[0], sp_edges[-1]))
+            ax.set_title(f'{variant}: {label}', fontsize=10)
+            if row == 1:
+                ax.set_xlabel('road mu')
+            if col == 0:
+                ax.set_ylabel('entry speed [km/h]')
+            if col == len(variants) - 1:
+                fig.colorbar(image, ax=axes[row].tolist(),
+                             label=f'{label} peak |beta| [deg] (clipped at {top:g})')
     fig.suptitle('Peak side slip over road friction and entry speed (every family with both factors)')
     fig.savefig(path, dpi=90, bbox_inches='tight')
     plt.close(fig)
@@ -237,7 +244,7 @@ def write_report(folder: Path, worst: int = 10) -> Path:
              f'{len(rows)} runs ({len(rows) - len(ok)} with an error), code {rows[0]["code_version"]} '
              f'({rows[0]["git_commit"]}); offline closed loop. Pass = every criterion of the row '
              '(peak |beta| limit, no spin-out, FMVSS 126 on sine-with-dwell runs, no moment below '
-             '0.5 g in normal driving). Rates: % (passed/runs; Wilson 95 % interval).', '',
+             '0.5 mu g in normal driving). Rates: % (passed/runs; Wilson 95 % interval).', '',
              '## Pass rate per variant', '',
              '| variant | pass rate | worst peak abs(beta) deg | margins: worst / median: '
              + ' | '.join(MARGINS.values()) + ' |', '|---|---|---|' + '---|' * len(MARGINS)]

@@ -8,7 +8,6 @@ changed), every ESC block's configuration, the sensor set and seed, the code ver
 files into a scratch folder, runs the offline closed loop and returns the row. The same
 inputs give the same row on any machine with the same code version.
 """
-import copy
 import dataclasses
 import hashlib
 import json
@@ -97,8 +96,27 @@ def esc_configuration(variant: str) -> dict[str, dict[str, Any]]:
     return out
 
 
-def _perturbed_plant(car: str, factors: dict) -> dict:
-    data = copy.deepcopy(load_yaml(vehicle_path(car, PLANT_PHYSICS)))
+class Files:
+    """The files a plan reads, each parsed once (a campaign resolves thousands of runs
+    from a few scenarios, two cars and four block configurations); callers get copies."""
+
+    def __init__(self) -> None:
+        self._yaml: dict[Path, str] = {}
+        self._config: dict[str, str] = {}
+
+    def yaml(self, path: Path) -> dict:
+        if path not in self._yaml:
+            self._yaml[path] = json.dumps(load_yaml(path))
+        return json.loads(self._yaml[path])
+
+    def esc_configuration(self, variant: str) -> dict[str, dict[str, Any]]:
+        if variant not in self._config:
+            self._config[variant] = json.dumps(esc_configuration(variant))
+        return json.loads(self._config[variant])
+
+
+def _perturbed_plant(files: Files, car: str, factors: dict) -> dict:
+    data = files.yaml(vehicle_path(car, PLANT_PHYSICS))
     body = data['body']
     mass = factors.get('mass', 1.0)
     body['mass'] *= mass
@@ -108,8 +126,8 @@ def _perturbed_plant(car: str, factors: dict) -> dict:
     return data
 
 
-def _perturbed_calibration(car: str, factors: dict) -> dict:
-    data = copy.deepcopy(load_yaml(vehicle_path(car, ESC_CALIBRATION)))
+def _perturbed_calibration(files: Files, car: str, factors: dict) -> dict:
+    data = files.yaml(vehicle_path(car, ESC_CALIBRATION))
     priors = data['tire_priors']
     scale = factors.get('c_prior', 1.0)
     priors['cornering_stiffness_front'] *= scale
@@ -119,10 +137,13 @@ def _perturbed_calibration(car: str, factors: dict) -> dict:
     return data
 
 
-def resolve(run: dict[str, Any], spec: CampaignSpec, version: str) -> dict[str, Any]:
-    """The fully resolved inputs of an expanded run (see the module's doc)."""
+def resolve(run: dict[str, Any], spec: CampaignSpec, version: str,
+            files: Files | None = None) -> dict[str, Any]:
+    """The fully resolved inputs of an expanded run (see the module's doc); ``files``
+    keeps what was read for the next run of the same plan."""
+    files = files or Files()
     factors = run['factors']
-    scenario = load_yaml(scenario_path(run['scenario']))
+    scenario = files.yaml(scenario_path(run['scenario']))
     car = factors.get('vehicle', scenario['vehicle'])
     noise = factors.get('noise', 'ideal')
     inputs = {
@@ -130,14 +151,14 @@ def resolve(run: dict[str, Any], spec: CampaignSpec, version: str) -> dict[str, 
         'direction': run['direction'], 'variant': run['variant'], 'point': run['point'],
         'factors': factors, 'design': run['design'], 'normal_driving': run['normal_driving'],
         'scenario_data': scenario, 'scenario_overrides': run['scenario_overrides'],
-        'car': car, 'plant_vehicle': _perturbed_plant(car, factors),
-        'esc_vehicle': _perturbed_calibration(car, factors),
-        'esc_config': esc_configuration(run['variant']),
+        'car': car, 'plant_vehicle': _perturbed_plant(files, car, factors),
+        'esc_vehicle': _perturbed_calibration(files, car, factors),
+        'esc_config': files.esc_configuration(run['variant']),
         'noise': {'profile': noise, 'seed': int(factors.get('noise_seed', 0))},
         'criteria': dataclasses.asdict(spec.criteria),
         'classify_failures': spec.classify_failures, 'code_version': version}
     if run['scenario'] == SWD:
-        inputs['sis_data'] = load_yaml(scenario_path(SIS))
+        inputs['sis_data'] = files.yaml(scenario_path(SIS))
         inputs['amplitude_A'] = factors.get('amplitude_A', 5.0)
     return inputs
 

@@ -29,7 +29,7 @@ METRIC_COLUMNS = {
     'error': _STR, 'passed': _BOOL, 'peak_abs_beta_deg': _FLOAT, 'spin_out': _BOOL,
     'beta_margin_deg': _FLOAT, 'speed_lost_mps': _FLOAT, 'rms_yaw_rate_error': _FLOAT,
     'peak_abs_mz': _FLOAT, 'integral_abs_mz': _FLOAT, 'max_delta_mz': _FLOAT,
-    'path_deviation_m': _FLOAT, 'steps_active_below_half_g': _INT,
+    'path_deviation_m': _FLOAT, 'steps_active_in_normal_driving': _INT,
     'a_deg': _FLOAT, 'amplitude_deg': _FLOAT, 'fmvss': _STR, 'fmvss_passed': _BOOL,
     'yaw_ratio_1000': _FLOAT, 'yaw_ratio_1750': _FLOAT, 'lateral_displacement_m': _FLOAT,
     'yaw_ratio_1000_margin': _FLOAT, 'yaw_ratio_1750_margin': _FLOAT,

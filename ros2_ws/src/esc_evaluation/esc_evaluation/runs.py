@@ -74,7 +74,7 @@ def execute(scenario: str, variant: str | None, overrides: dict, path: Path,
 
 
 TRUTH = ('vx', 'vy', 'beta', 'yaw_rate', 'ay', 'roll', 'x', 'y', 'yaw', 'steering_wheel_angle',
-         'brake_pressure', 'lateral_displacement')
+         'brake_pressure', 'lateral_displacement', 'mu')
 SENSORS = ('steering_wheel_angle', 'yaw_rate', 'ay')
 
 

@@ -2,6 +2,7 @@
 parts of rows and report (no Ray)."""
 import json
 
+import numpy as np
 import pytest
 import yaml
 
@@ -104,3 +105,25 @@ def test_wilson_interval():
 def test_the_reaper_finds_every_descendant():
     table = {1: (0, 'a'), 10: (1, 'b'), 11: (10, 'c'), 12: (11, 'd'), 20: (1, 'e')}
     assert descendants(10, table) == {11: 'c', 12: 'd'}
+
+
+def test_normal_driving_is_relative_to_the_road_under_the_car():
+    """A moment at 0.15 g counts as braking in normal driving on dry asphalt, not on mu 0.2
+    (0.5 mu g = 0.1 g); the command for the last sample (no step applies it) is left out."""
+    from esc_evaluation.campaign_metrics import row_metrics
+    from esc_evaluation.run_data import RunData
+    n = 11
+    time_s = np.arange(n) * 0.02
+    inputs = {'criteria': {'peak_abs_beta_deg': 10.0, 'fmvss': True}, 'normal_driving': True}
+
+    def run(mu: float) -> dict:
+        truth = {'beta': np.zeros(n), 'vx': np.full(n, 20.0), 'vy': np.zeros(n), 'yaw_rate': np.zeros(n),
+                 'ay': np.full(n, 0.15 * 9.81), 'mu': np.full((n, 4), mu), 'x': np.arange(n) * 0.4,
+                 'y': np.zeros(n)}
+        command = {'step': np.arange(n), 'mz': np.r_[np.zeros(n - 2), 100.0, 500.0],
+                   'yaw_rate_desired': np.zeros(n), 'beta_desired': np.zeros(n), 'mode': np.zeros(n)}
+        return row_metrics(RunData(time_s, truth, {}, command, None), inputs, None)
+    dry, icy = run(1.0), run(0.2)
+    assert dry['steps_active_in_normal_driving'] == 1 and not dry['passed']
+    assert dry['peak_abs_mz'] == 100.0          # the last sample's 500 N m applies to no step
+    assert icy['steps_active_in_normal_driving'] == 0 and icy['passed']
