@@ -188,7 +188,8 @@ def sobol(rows: list[dict]) -> list[str]:
         f_b = np.array([[cells['B', -1, j] for j in range(n)]])
         f_ab = np.array([[[cells['AB', i, j] for j in range(n)]] for i in range(d)])
         result = sobol_indices(func={'f_A': f_a, 'f_B': f_b, 'f_AB': f_ab}, n=n)
-        for name, first, total in zip(factors, result.first_order[0], result.total_order[0], strict=True):
+        first_order, total_order = np.ravel(result.first_order), np.ravel(result.total_order)
+        for name, first, total in zip(factors, first_order, total_order, strict=True):
             lines.append(f'| {family} {direction} | {variant} | {name} | {first:.2f} | {total:.2f} |')
     return lines
 

@@ -127,3 +127,17 @@ def test_normal_driving_is_relative_to_the_road_under_the_car():
     assert dry['steps_active_in_normal_driving'] == 1 and not dry['passed']
     assert dry['peak_abs_mz'] == 100.0          # the last sample's 500 N m applies to no step
     assert icy['steps_active_in_normal_driving'] == 0 and icy['passed']
+
+
+def test_sobol_indices_from_a_saltelli_design_rank_the_factor_that_matters():
+    from esc_evaluation.campaign_report import sobol
+    s = spec(design={'kind': 'saltelli', 'samples': 64},
+             factors={'mu': {'range': [0.2, 1.0]}, 'mass': {'range': [0.8, 1.2]}})
+    rows = []
+    for r in expand(s):
+        beta = 10.0 * (1.0 - r['factors']['mu']) + 0.1 * r['factors']['mass']
+        rows.append({'family': r['family'], 'variant': r['variant'], 'direction': r['direction'],
+                     'error': '', 'peak_abs_beta_deg': beta,
+                     'inputs': json.dumps({'design': r['design'], 'factors': r['factors']})})
+    table = {line.split('|')[3].strip(): float(line.split('|')[4]) for line in sobol(rows)}
+    assert table['mu'] > 0.9 and table['mass'] < 0.05
