@@ -29,9 +29,12 @@ PYTHON_KEYS = {
     'numba': 'python3-numba',
     'numpy': 'python3-numpy',
     'osqp': 'python3-osqp-pip',
+    'pyarrow': 'python3-pyarrow-pip',
     'pytest': 'python3-pytest',
+    'ray': 'python3-ray-pip',
     'rosbags': 'python3-rosbags-pip',
     'scipy': 'python3-scipy',
+    'tqdm': 'python3-tqdm',
     'yaml': 'python3-yaml',
     'zstandard': 'python3-zstandard',
 }

@@ -17,11 +17,15 @@
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-scipy</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
+  <exec_depend>python3-numba</exec_depend>
+  <exec_depend>python3-yaml</exec_depend>
   <exec_depend>esc_estimators</exec_depend>
-  <!-- campaigns: Parquet rows, progress bar; Ray itself comes from PyPI (requirements.in) -->
-  <exec_depend>python3-pyarrow</exec_depend>
+  <!-- campaigns: Ray, Parquet rows, the progress bar -->
+  <exec_depend>python3-ray-pip</exec_depend>
+  <exec_depend>python3-pyarrow-pip</exec_depend>
   <exec_depend>python3-tqdm</exec_depend>
   <test_depend>python3-pytest</test_depend>
+  <test_depend>python3-yaml</test_depend>
 
   <export>
     <build_type>ament_python</build_type>

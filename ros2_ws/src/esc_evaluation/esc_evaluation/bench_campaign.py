@@ -67,7 +67,7 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument('--output')
     parser.add_argument('--repeats', type=int, default=3)
-    parser.add_argument('--batch', type=int, default=16, help='runs per measurement')
+    parser.add_argument('--batch', type=int, default=32, help='runs per measurement')
     parser.add_argument('--release', default='results/campaigns/release',
                         help="the release campaign's folder (its campaign.json)")
     args = parser.parse_args(argv)

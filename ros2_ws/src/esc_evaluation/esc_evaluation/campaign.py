@@ -23,6 +23,7 @@ import math
 import os
 from pathlib import Path
 import random
+import shutil
 import signal
 import subprocess
 import sys
@@ -249,6 +250,7 @@ def rerun(row: dict[str, Any], folder: Path, bag: bool) -> tuple[dict[str, Any],
     result = cr.execute(inputs)
     if bag:
         target = folder / 'reruns' / row['run_id']
+        shutil.rmtree(target, ignore_errors=True)          # an earlier re-run's: made again
         cr.record(inputs, target / 'bag')
         plot_run(load(target / 'bag'), f'{row["family"]} {row["direction"]}, {row["variant"]}: '
                  f'{row["run_id"]}', target / 'run.png')

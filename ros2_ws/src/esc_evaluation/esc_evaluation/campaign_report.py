@@ -232,9 +232,27 @@ def _score(r: dict) -> float:
     return min(m for m in margins if m is not None)
 
 
+def _worst_table(title: str, rows: list[dict], folder: Path) -> list[str]:
+    """Rows re-run with their bags and plots, as a table with the command for each."""
+    from esc_evaluation.campaign import rerun
+    if not rows:
+        return []
+    lines = ['', f'## {title}', '',
+             '| run id | family | direction | variant | factors | peak abs(beta) deg | worst margin | '
+             'class | plot | re-run |', '|---|---|---|---|---|---|---|---|---|---|']
+    for r in rows:
+        rerun(r, folder, bag=True)
+        factors = ', '.join(f'{k} {v:.3g}' if isinstance(v, float) else f'{k} {v}'
+                            for k, v in json.loads(r['inputs'])['factors'].items())
+        lines.append(f'| `{r["run_id"]}` | {r["family"]} | {r["direction"]} | {r["variant"]} | '
+                     f'{factors} | {r["peak_abs_beta_deg"]:.2f} | {_score(r):+.2f} | '
+                     f'{r["failure_class"] or "-"} | [plot](reruns/{r["run_id"]}/run.png) | '
+                     f'`scripts/campaign rerun {r["run_id"]} --campaign-dir {folder} --bag` |')
+    return lines
+
+
 def write_report(folder: Path, worst: int = 10) -> Path:
     """``report.md`` and its figures in ``folder``; the ``worst`` runs re-run with bags."""
-    from esc_evaluation.campaign import rerun
     rows = RowStore(folder).read().to_pylist()
     if not rows:
         raise ValueError(f'{folder}: no rows; run the campaign first')
@@ -299,19 +317,11 @@ def write_report(folder: Path, worst: int = 10) -> Path:
         lines += ['', '## Runs with an error', '', '| run id | family | variant | error |',
                   '|---|---|---|---|']
         lines += [f'| {r["run_id"]} | {r["family"]} | {r["variant"]} | {r["error"]} |' for r in errors[:20]]
-    worst_rows = sorted((r for r in ok if r['variant'] != 'none'), key=_score)[:worst]
-    if worst_rows:
-        lines += ['', f'## The {len(worst_rows)} worst runs', '',
-                  '| run id | family | direction | variant | factors | peak abs(beta) deg | worst margin | '
-                  'class | plot | re-run |', '|---|---|---|---|---|---|---|---|---|---|']
-        for r in worst_rows:
-            rerun(r, folder, bag=True)
-            factors = ', '.join(f'{k} {v:.3g}' if isinstance(v, float) else f'{k} {v}'
-                                for k, v in json.loads(r['inputs'])['factors'].items())
-            lines.append(f'| `{r["run_id"]}` | {r["family"]} | {r["direction"]} | {r["variant"]} | '
-                         f'{factors} | {r["peak_abs_beta_deg"]:.2f} | {_score(r):+.2f} | '
-                         f'{r["failure_class"] or "-"} | [plot](reruns/{r["run_id"]}/run.png) | '
-                         f'`scripts/campaign rerun {r["run_id"]} --campaign-dir {folder} --bag` |')
+    esc_runs = [r for r in ok if r['variant'] != 'none']
+    lines += _worst_table(f'The {worst} worst runs', sorted(esc_runs, key=_score)[:worst], folder)
+    blamed = [r for r in esc_runs if r['failure_class'] in ('caused by the ESC', 'not prevented by the ESC')]
+    lines += _worst_table(f'The {worst} worst runs the ESC is to blame for (the oracle passes)',
+                          sorted(blamed, key=_score)[:worst], folder)
     wall = [r['wall_time_s'] for r in rows if r['wall_time_s'] is not None]
     lines += ['', f'Worker time per row: median {np.median(wall):.2f} s, total {sum(wall):.0f} s.']
     path = folder / 'report.md'
