@@ -56,12 +56,15 @@ def source_root() -> Path:
 
 def code_version(root: Path | None = None) -> str:
     """Hash of every package source and configuration file (relative path and contents;
-    tests excluded): equal on every machine holding the same code."""
+    tests and campaign specs excluded: a spec is the campaign's input, and adding a family
+    to it must not make the runs already done stale): equal on every machine holding the
+    same code."""
     root = root or source_root()
     digest = hashlib.sha256()
     for path in sorted(root.glob('esc_*/**/*')):
         rel = path.relative_to(root)
-        if path.is_file() and path.suffix in ('.py', '.yaml', '.msg', '.srv') and 'test' not in rel.parts:
+        if path.is_file() and path.suffix in ('.py', '.yaml', '.msg', '.srv') \
+                and not {'test', 'campaigns'} & set(rel.parts):
             digest.update(str(rel).encode())
             digest.update(path.read_bytes())
     return digest.hexdigest()[:16]

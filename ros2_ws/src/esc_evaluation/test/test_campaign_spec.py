@@ -141,3 +141,17 @@ def test_sobol_indices_from_a_saltelli_design_rank_the_factor_that_matters():
                      'inputs': json.dumps({'design': r['design'], 'factors': r['factors']})})
     table = {line.split('|')[3].strip(): float(line.split('|')[4]) for line in sobol(rows)}
     assert table['mu'] > 0.9 and table['mass'] < 0.05
+
+
+def test_the_code_version_covers_code_not_specs_or_tests(tmp_path):
+    pkg = tmp_path / 'esc_x'
+    for folder in ('esc_x', 'campaigns', 'test', 'config'):
+        (pkg / folder).mkdir(parents=True)
+    (pkg / 'esc_x' / 'core.py').write_text('A = 1\n')
+    (pkg / 'config' / 'x.yaml').write_text('a: 1\n')
+    before = code_version(tmp_path)
+    (pkg / 'campaigns' / 'more.yaml').write_text('families: []\n')
+    (pkg / 'test' / 'test_core.py').write_text('def test(): pass\n')
+    assert code_version(tmp_path) == before
+    (pkg / 'config' / 'x.yaml').write_text('a: 2\n')
+    assert code_version(tmp_path) != before
