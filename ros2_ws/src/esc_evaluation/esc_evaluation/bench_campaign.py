@@ -10,7 +10,8 @@ row record, Parquet store); batches alternate 1, 2, 1, 2, ... ``--repeats`` time
 after a warm-up batch on both workers that is not counted. Scaling efficiency =
 (runs/s at 2) / (2 x runs/s at 1), per adjacent pair and as the median. The no-op task:
 its round trip alone, and many at once. The driver's CPU per row is its process CPU time
-over the 2-worker batches divided by their rows. The release campaign's wall time comes
+over the 2-worker batches divided by their rows; then the same with 4 runs per task
+(``campaign --chunk 4``), the lever for a large cluster. The release campaign's wall time comes
 from its ``campaign.json`` when it has been run (``scripts/campaign release``).
 """
 import argparse
@@ -26,19 +27,21 @@ from esc_evaluation.campaign_spec import load_spec
 from esc_evaluation.campaign_store import RowStore, make_record
 
 TARGET_EFFICIENCY = 0.8
+#: runs per task of the chunked batches (``campaign --chunk``)
+CHUNK = 4
 
 
 def batch(ray, remote, inputs: dict, count: int, window: int, store: RowStore,
-          meta: dict) -> dict[str, float]:
-    """``count`` copies of ``inputs`` with ``window`` in flight: wall and driver CPU, and
-    each task's own wall time (as its row gives it)."""
+          meta: dict, chunk: int = 1) -> dict[str, float]:
+    """``count`` copies of ``inputs`` with ``window`` tasks of ``chunk`` runs in flight:
+    wall and driver CPU, and each run's own wall time (as its row gives it)."""
     tasks: list[float] = []
 
     def finished(n: int, item: dict, result: dict) -> None:
         store.add(make_record('bench', item, result, n, meta))
         tasks.append(result['wall_time_s'])
     cpu, wall = time.process_time(), time.perf_counter()
-    drive(ray, remote, [(n, inputs) for n in range(count)], window, finished)
+    drive(ray, remote, [(n, inputs) for n in range(count)], window, finished, chunk)
     wall, cpu = time.perf_counter() - wall, time.process_time() - cpu
     store.flush()
     return {'runs_per_s': count / wall, 'wall_s': wall, 'driver_cpu_s': cpu, 'task_s': tasks}
@@ -83,6 +86,8 @@ def main(argv: list[str] | None = None) -> int:
             for _ in range(args.repeats):
                 for workers in (1, 2):
                     series[workers].append(batch(ray, remote, inputs, args.batch, workers, store, meta))
+            chunked = [batch(ray, remote, inputs, args.batch, 2, store, meta, CHUNK)
+                       for _ in range(args.repeats)]
         noop = noop_costs(ray, 200)
     finally:
         ray.shutdown()
@@ -102,6 +107,9 @@ def main(argv: list[str] | None = None) -> int:
         'scaling_efficiency_2_workers': {'pairs': pairs, 'median': statistics.median(pairs)},
         'ray_noop_task': noop,
         'driver_cpu_per_row_ms': 1e3 * cpu_per_row,
+        f'driver_cpu_per_row_ms_chunk_{CHUNK}':
+            1e3 * sum(b['driver_cpu_s'] for b in chunked) / (args.batch * args.repeats),
+        f'runs_per_s_2_workers_chunk_{CHUNK}': [b['runs_per_s'] for b in chunked],
         'driver_ceiling_rows_per_s': 1.0 / cpu_per_row if cpu_per_row else None,
         'warm_up_batch': warm,
         'release': release_wall_time(Path(args.release)),

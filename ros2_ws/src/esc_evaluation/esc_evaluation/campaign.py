@@ -85,28 +85,31 @@ def start_ray(workers: int, address: str | None):
         reaper = subprocess.Popen([sys.executable, '-m', 'esc_evaluation.ray_reaper', str(os.getpid())],
                                   stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL,
                                   stderr=subprocess.DEVNULL, start_new_session=True)
-    return ray, ray.remote(num_cpus=1, max_retries=0)(campaign_worker.run_row), reaper
+    return ray, ray.remote(num_cpus=1, max_retries=0)(campaign_worker.run_rows), reaper
 
 
 def drive(ray, remote, items: list[tuple[int, dict]], window: int,
-          finished: Callable[[int, dict, dict], None]) -> None:
-    """Run every (index, inputs) of ``items`` as a task of ``remote`` with at most
-    ``window`` in flight, handing each result to ``finished`` as it arrives; a task whose
-    worker died gives a row with that error."""
-    queue = list(reversed(items))
-    pending: dict[Any, tuple[int, dict]] = {}
+          finished: Callable[[int, dict, dict], None], chunk: int = 1) -> None:
+    """Run every (index, inputs) of ``items`` as tasks of ``remote``, ``chunk`` runs per
+    task, with at most ``window`` tasks in flight, handing each result to ``finished`` as
+    its task returns; a task whose worker died gives rows with that error."""
+    groups = [items[i:i + chunk] for i in range(0, len(items), chunk)]
+    queue = list(reversed(groups))
+    pending: dict[Any, list[tuple[int, dict]]] = {}
     while queue or pending:
         while queue and len(pending) < window:
-            n, item = queue.pop()
-            pending[remote.remote(item)] = (n, item)
+            group = queue.pop()
+            pending[remote.remote([item for _, item in group])] = group
         ready, _ = ray.wait(list(pending), num_returns=1, timeout=1.0)
         for ref in ready:
-            n, item = pending.pop(ref)
+            group = pending.pop(ref)
             try:
-                result = ray.get(ref)
+                results = ray.get(ref)
             except Exception as err:           # the worker itself died
-                result = {'run_id': cr.run_id(item), 'error': f'worker: {type(err).__name__}: {err}'}
-            finished(n, item, result)
+                results = [{'run_id': cr.run_id(item), 'error': f'worker: {type(err).__name__}: {err}'}
+                           for _, item in group]
+            for (n, item), result in zip(group, results, strict=True):
+                finished(n, item, result)
 
 
 def provenance(version: str) -> dict[str, str]:
@@ -121,9 +124,10 @@ def plan(spec: CampaignSpec) -> tuple[list[dict[str, Any]], str]:
 
 
 def run_campaign(spec: CampaignSpec, out: Path, workers: int, address: str | None,
-                 limit: int | None = None, progress: bool = True) -> dict[str, Any]:
+                 limit: int | None = None, progress: bool = True, chunk: int = 1) -> dict[str, Any]:
     """Run what is not yet in ``out``; returns counts (total, skipped, computed, errors,
-    interrupted). ``limit``: stop after computing that many rows (a partial campaign)."""
+    interrupted). ``limit``: stop after computing that many rows (a partial campaign);
+    ``chunk``: runs per Ray task (fewer tasks: less driver CPU per row, for clusters)."""
     from tqdm import tqdm
     inputs, version = plan(spec)
     store = RowStore(out)
@@ -154,7 +158,7 @@ def run_campaign(spec: CampaignSpec, out: Path, workers: int, address: str | Non
             counts['errors'] += bool(result.get('error'))
             bar.update(1)
             bar.set_postfix(errors=counts['errors'], refresh=False)
-        drive(ray, remote, todo, window, finished)
+        drive(ray, remote, todo, window, finished, chunk)
     except KeyboardInterrupt:
         counts['interrupted'] = _SIGNALLED[-1] if _SIGNALLED else 'SIGINT'
         _say(f'{counts["interrupted"]}: stopping; every finished row is kept, a new start resumes')
@@ -271,6 +275,9 @@ def main(argv: list[str] | None = None) -> int:
                                               "'ray://host:10001', host:port)")
         parser.add_argument('--out', help='campaign folder (default results/campaigns/<name>)')
         parser.add_argument('--limit', type=int, help='compute at most this many new rows')
+        parser.add_argument('--chunk', type=int, default=1,
+                            help='runs per Ray task (default 1; a few per task halve the '
+                                 "driver's CPU per row on a large cluster)")
         parser.add_argument('--bus-sample', type=int, default=0, metavar='N',
                             help='re-run N random rows on the ROS 2 bus and compare')
         parser.add_argument('--domain-id', type=int,
@@ -302,13 +309,16 @@ def main(argv: list[str] | None = None) -> int:
             return 0
         if args.workers < 1:
             parser.error(f'--workers {args.workers}: needs at least 1')
+        if args.chunk < 1:
+            parser.error(f'--chunk {args.chunk}: needs at least 1')
         spec = load_spec(args.spec)
     except ConfigError as err:
         print(f'campaign: {err}', file=sys.stderr)
         return 2
     out = Path(args.out or f'results/campaigns/{spec.name}')
     started, cpu = time.monotonic(), time.process_time()
-    counts = run_campaign(spec, out, args.workers, args.address, args.limit, not args.no_progress)
+    counts = run_campaign(spec, out, args.workers, args.address, args.limit, not args.no_progress,
+                          args.chunk)
     counts.update(wall_time_s=time.monotonic() - started, driver_cpu_s=time.process_time() - cpu,
                   workers=args.workers if not args.address else None, address=args.address,
                   machine=machine(), finished_at=datetime.now(UTC).isoformat(timespec='seconds'))

@@ -1,4 +1,4 @@
-"""The task a Ray worker runs for one campaign row.
+"""The task a Ray worker runs for campaign rows (one or a few runs per task).
 
 Ray sends this module's function by value (``cloudpickle.register_pickle_by_value``), so
 a worker needs no installed or sourced workspace to unpickle it: on a cluster the
@@ -11,7 +11,8 @@ folder per version of the compiled code); a worker that has none compiles once.
 from typing import Any
 
 
-def run_row(inputs: dict[str, Any]) -> dict[str, Any]:
+def run_rows(items: list[dict[str, Any]]) -> list[dict[str, Any]]:
+    """The rows of one task's runs, in order."""
     import os
     import sys
     try:
@@ -26,7 +27,7 @@ def run_row(inputs: dict[str, Any]) -> dict[str, Any]:
         for module in [m for m in sys.modules if m.startswith('esc_')]:
             del sys.modules[module]
         from esc_evaluation.campaign_run import execute
-    return execute(inputs)
+    return [execute(inputs) for inputs in items]
 
 
 def noop() -> None:

@@ -130,7 +130,7 @@ def test_interrupted_and_killed_campaigns_resume_without_computing_a_run_twice(c
         assert proc.returncode == (130 if how == signal.SIGINT else -signal.SIGKILL), log
         assert wait_for(lambda: not ray_processes(), 20), ray_processes()
     kept = RowStore(out).read().to_pylist()
-    counts = run_campaign(load_spec(spec_file), out, workers=2, address=None, progress=False)
+    counts = run_campaign(load_spec(spec_file), out, workers=2, address=None, progress=False, chunk=3)
     rows = RowStore(out).read().to_pylist()
     assert counts['computed'] == len(rows) - len(kept) and counts['skipped'] == len(kept)
     assert len({r['run_id'] for r in rows}) == len(rows) == counts['total']
