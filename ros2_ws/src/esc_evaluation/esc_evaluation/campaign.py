@@ -35,7 +35,7 @@ from esc_common.reports import machine
 from esc_common.validation import ConfigError
 from esc_evaluation import campaign_run as cr
 from esc_evaluation.campaign_spec import CampaignSpec, expand, load_spec
-from esc_evaluation.campaign_store import METRIC_COLUMNS, VOLATILE, RowStore, make_record
+from esc_evaluation.campaign_store import METRIC_COLUMNS, VOLATILE, WORKER_ERROR, RowStore, make_record
 
 #: tasks in flight per worker (keeps every worker busy without queueing the campaign)
 WINDOW_PER_WORKER = 3
@@ -106,7 +106,7 @@ def drive(ray, remote, items: list[tuple[int, dict]], window: int,
             try:
                 results = ray.get(ref)
             except Exception as err:           # the worker itself died
-                results = [{'run_id': cr.run_id(item), 'error': f'worker: {type(err).__name__}: {err}'}
+                results = [{'run_id': cr.run_id(item), 'error': f'{WORKER_ERROR}{type(err).__name__}: {err}'}
                            for _, item in group]
             for (n, item), result in zip(group, results, strict=True):
                 finished(n, item, result)
@@ -131,7 +131,7 @@ def run_campaign(spec: CampaignSpec, out: Path, workers: int, address: str | Non
     from tqdm import tqdm
     inputs, version = plan(spec)
     store = RowStore(out)
-    done = store.done()
+    done = store.done()             # a row whose worker died is not done: it runs again
     keys = [cr.run_id(i) for i in inputs]
     todo = [(n, i) for n, (i, k) in enumerate(zip(inputs, keys, strict=True)) if k not in done]
     if limit is not None:
@@ -144,12 +144,17 @@ def run_campaign(spec: CampaignSpec, out: Path, workers: int, address: str | Non
         store.compact()
         return counts
     meta = provenance(version)
-    previous = {s: signal.signal(s, _on_signal) for s in (signal.SIGINT, signal.SIGTERM)}
-    ray = reaper = None
-    bar = tqdm(total=len(inputs), initial=len(inputs) - len(todo), unit='run', file=sys.stderr,
-               disable=not progress, smoothing=0.05, dynamic_ncols=True)
+    stops = (signal.SIGINT, signal.SIGTERM)
+    previous = {s: signal.getsignal(s) for s in stops}
+    ray = reaper = bar = None
     try:
+        for s in stops:
+            signal.signal(s, _on_signal)
         ray, remote, reaper = start_ray(workers, address)
+        for s in stops:                 # ray.init installs its own SIGTERM handler (sys.exit)
+            signal.signal(s, _on_signal)
+        bar = tqdm(total=len(inputs), initial=len(inputs) - len(todo), unit='run', file=sys.stderr,
+                   disable=not progress, smoothing=0.05, dynamic_ncols=True)
         window = WINDOW_PER_WORKER * max(1, int(ray.cluster_resources().get('CPU', workers)))
 
         def finished(n: int, item: dict, result: dict) -> None:
@@ -163,7 +168,10 @@ def run_campaign(spec: CampaignSpec, out: Path, workers: int, address: str | Non
         counts['interrupted'] = _SIGNALLED[-1] if _SIGNALLED else 'SIGINT'
         _say(f'{counts["interrupted"]}: stopping; every finished row is kept, a new start resumes')
     finally:
-        bar.close()
+        for s in stops:                 # a second Ctrl-C must not cut the clean-up short
+            signal.signal(s, signal.SIG_IGN)
+        if bar is not None:
+            bar.close()
         store.flush()
         if ray is not None:
             ray.shutdown()
@@ -179,9 +187,11 @@ def run_campaign(spec: CampaignSpec, out: Path, workers: int, address: str | Non
 
 # ---- bus sample ----------------------------------------------------------------------
 def same_metrics(a: dict[str, Any], b: dict[str, Any]) -> list[str]:
-    """Names of the metric columns in which two rows differ."""
+    """Names of the metric columns of ``a`` in which ``b`` differs."""
     out = []
     for name in METRIC_COLUMNS:
+        if name not in a:               # e.g. the failure class: a bus run is not classified
+            continue
         x, y = a.get(name), b.get(name)
         if isinstance(x, float) and isinstance(y, float):
             if not (math.isclose(x, y, rel_tol=BUS_TOLERANCE, abs_tol=1e-12)
@@ -217,6 +227,7 @@ def bus_sample(out: Path, count: int, seed: int, domain: int | None = None) -> l
             if 'amplitude_deg' in found:
                 overrides['driver.steering.amplitude_deg'] = found['amplitude_deg']
             bag = out / 'bus_sample' / row['run_id']
+            shutil.rmtree(bag, ignore_errors=True)         # an earlier sample's: made again
             held = isolated_domain() if domain is None else contextlib.nullcontext(domain + i)
             with held as domain_id, BusSession(domain_id, extra=extra) as session:
                 code, _ = session.run(str(paths['scenario_data']), inputs['variant'], bag, overrides,
@@ -304,7 +315,11 @@ def main(argv: list[str] | None = None) -> int:
             return 1 if differs else 0
         if command == 'report':
             from esc_evaluation.campaign_report import write_report
-            path = write_report(Path(args.folder), args.worst)
+            folder = Path(args.folder)
+            if not (folder / 'rows.parquet').is_file() and not (folder / 'rows').is_dir():
+                raise ConfigError(f'{folder}: no campaign rows there; run the campaign first '
+                                  '(scripts/campaign <spec>) or give its folder')
+            path = write_report(folder, args.worst)
             _say(f'report: {path}')
             return 0
         if args.workers < 1:
@@ -317,8 +332,15 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     out = Path(args.out or f'results/campaigns/{spec.name}')
     started, cpu = time.monotonic(), time.process_time()
-    counts = run_campaign(spec, out, args.workers, args.address, args.limit, not args.no_progress,
-                          args.chunk)
+    try:
+        counts = run_campaign(spec, out, args.workers, args.address, args.limit, not args.no_progress,
+                              args.chunk)
+    except ConfigError as err:          # a car file or scenario the plan could not read
+        print(f'campaign: {err}', file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:           # before the first task (while planning)
+        _say('interrupted before any run; nothing to keep')
+        return 130
     counts.update(wall_time_s=time.monotonic() - started, driver_cpu_s=time.process_time() - cpu,
                   workers=args.workers if not args.address else None, address=args.address,
                   machine=machine(), finished_at=datetime.now(UTC).isoformat(timespec='seconds'))

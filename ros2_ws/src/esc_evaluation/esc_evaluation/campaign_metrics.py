@@ -5,7 +5,8 @@ Criteria, each with a margin (negative: missed) where it has a size:
 - peak |beta| <= the spec's ``peak_abs_beta_deg``; no spin-out (|beta| > 15 deg);
 - sine with dwell (FMVSS 126 S5.2): yaw rate at COS + 1.000 s <= 35 % and at COS +
   1.750 s <= 20 % of the peak; lateral displacement at BOS + 1.07 s >= 1.83 m from 5A.
-  They are the regulation's only at its 80 km/h on a high-friction surface; elsewhere
+  They are the regulation's only at its 80 km/h on a high-friction surface with
+  amplitudes of 1.5A-6.5A; elsewhere
   the row says ``fmvss126-style``;
 - normal driving (a family marked so): no corrective moment while |a_y| stays below half
   of what the road under the car allows (0.5 mu g, mu of the lowest wheel): 0.5 g on dry
@@ -24,6 +25,8 @@ from esc_evaluation.run_data import RunData, path_deviation
 FMVSS_SPEED_KMH = (78.0, 82.0)
 #: the regulation's surface: peak friction coefficient 0.9 (ASTM E1337 PFC)
 FMVSS_MIN_MU = 0.9
+#: the regulation's series: 1.5A up to 6.5A (or 270 deg, capped at 300 deg)
+FMVSS_AMPLITUDES_A = (1.5, 6.5)
 #: normal driving: |a_y| below this share of the road's friction
 NORMAL_SHARE = 0.5
 
@@ -32,7 +35,9 @@ def fmvss_label(inputs: dict[str, Any]) -> str:
     """``fmvss126`` where the regulation applies to this run, else ``fmvss126-style``."""
     speed = inputs['factors'].get('speed_kmh', inputs['scenario_data']['initial_speed_kmh'])
     mu = inputs['factors'].get('mu', inputs['scenario_data']['road'].get('mu', 0.0))
-    applies = FMVSS_SPEED_KMH[0] <= speed <= FMVSS_SPEED_KMH[1] and mu >= FMVSS_MIN_MU
+    amplitude = inputs.get('amplitude_A', 0.0)
+    applies = FMVSS_SPEED_KMH[0] <= speed <= FMVSS_SPEED_KMH[1] and mu >= FMVSS_MIN_MU \
+        and FMVSS_AMPLITUDES_A[0] <= amplitude <= FMVSS_AMPLITUDES_A[1]
     return 'fmvss126' if applies else 'fmvss126-style'
 
 

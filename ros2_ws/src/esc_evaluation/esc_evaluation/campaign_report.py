@@ -8,7 +8,7 @@ peak |beta| (and Sobol indices where the spec asked for a Saltelli design); the 
 classes; the worst runs, each re-run with its bag and a plot and the command that
 re-runs it.
 """
-from collections import defaultdict
+from collections import Counter, defaultdict
 import json
 import math
 from pathlib import Path
@@ -20,6 +20,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from scipy.stats import sobol_indices, spearmanr  # noqa: E402
 
+from esc_evaluation.campaign_run import failure_class  # noqa: E402
 from esc_evaluation.campaign_spec import FACTORS  # noqa: E402
 from esc_evaluation.campaign_store import RowStore  # noqa: E402
 from esc_evaluation.run_data import RunData  # noqa: E402
@@ -177,7 +178,7 @@ def sobol(rows: list[dict]) -> list[str]:
         if 'saltelli_matrix' in design and not r['error']:
             groups[(r['family'], r['variant'], r['direction'])].append((design, r))
     for (family, variant, direction), items in sorted(groups.items()):
-        factors = list(json.loads(items[0][1]['inputs'])['factors'])
+        factors = items[0][0]['saltelli_factors']       # the design's column order
         n = 1 + max(d['saltelli_row'] for d, _ in items)
         d = len(factors)
         cells = {(x['saltelli_matrix'], x['saltelli_column'], x['saltelli_row']): r['peak_abs_beta_deg']
@@ -224,12 +225,18 @@ def plot_run(run: RunData, title: str, path: Path) -> None:
     plt.close(fig)
 
 
-def _score(r: dict) -> float:
-    """How badly a row misses: its smallest margin (deg of side slip count as they are,
-    yaw ratios x 10, metres x 1)."""
-    margins = [r['beta_margin_deg'], (r['yaw_ratio_1000_margin'] or 0.0) * 10.0,
-               (r['yaw_ratio_1750_margin'] or 0.0) * 10.0, r['displacement_margin_m'] or 0.0]
-    return min(m for m in margins if m is not None)
+def _margin(r: dict) -> float:
+    """A row's smallest margin (deg of side slip count as they are, yaw ratios x 10,
+    metres x 1; criteria that do not apply to it are left out)."""
+    scaled = [(r['beta_margin_deg'], 1.0), (r['yaw_ratio_1000_margin'], 10.0),
+              (r['yaw_ratio_1750_margin'], 10.0), (r['displacement_margin_m'], 1.0)]
+    return min(m * k for m, k in scaled if m is not None)
+
+
+def _score(r: dict) -> tuple[bool, float]:
+    """The order of the worst runs: failing rows first (a spin-out or a moment in normal
+    driving fails a row whatever its margins), then by the smallest margin."""
+    return bool(r['passed']), _margin(r)
 
 
 def _worst_table(title: str, rows: list[dict], folder: Path) -> list[str]:
@@ -245,7 +252,7 @@ def _worst_table(title: str, rows: list[dict], folder: Path) -> list[str]:
         factors = ', '.join(f'{k} {v:.3g}' if isinstance(v, float) else f'{k} {v}'
                             for k, v in json.loads(r['inputs'])['factors'].items())
         lines.append(f'| `{r["run_id"]}` | {r["family"]} | {r["direction"]} | {r["variant"]} | '
-                     f'{factors} | {r["peak_abs_beta_deg"]:.2f} | {_score(r):+.2f} | '
+                     f'{factors} | {r["peak_abs_beta_deg"]:.2f} | {_margin(r):+.2f} | '
                      f'{r["failure_class"] or "-"} | [plot](reruns/{r["run_id"]}/run.png) | '
                      f'`scripts/campaign rerun {r["run_id"]} --campaign-dir {folder} --bag` |')
     return lines
@@ -253,15 +260,25 @@ def _worst_table(title: str, rows: list[dict], folder: Path) -> list[str]:
 
 def write_report(folder: Path, worst: int = 10) -> Path:
     """``report.md`` and its figures in ``folder``; the ``worst`` runs re-run with bags."""
-    rows = RowStore(folder).read().to_pylist()
-    if not rows:
+    every = RowStore(folder).read().to_pylist()
+    if not every:
         raise ValueError(f'{folder}: no rows; run the campaign first')
+    # one code version: the one most rows were computed with (a campaign resumed after a
+    # code change holds rows of both)
+    version = Counter(r['code_version'] for r in every).most_common(1)[0][0]
+    rows = [r for r in every if r['code_version'] == version]
+    for r in rows:                      # the class from the stored pairings
+        if r['no_esc_passed'] is not None:
+            r['failure_class'] = failure_class(r['no_esc_passed'], r['oracle_passed'])
     name = rows[0]['campaign']
     ok = [r for r in rows if not r['error']]
     variants = _variants(rows)
     lines = [f'# Campaign {name}', '',
-             f'{len(rows)} runs ({len(rows) - len(ok)} with an error), code {rows[0]["code_version"]} '
-             f'({rows[0]["git_commit"]}); offline closed loop. Pass = every criterion of the row '
+             f'{len(rows)} runs ({len(rows) - len(ok)} with an error), code {version} '
+             f'({rows[0]["git_commit"]})'
+             + (f'; {len(every) - len(rows)} rows of other code versions left out'
+                if len(every) > len(rows) else '')
+             + '; offline closed loop. Pass = every criterion of the row '
              '(peak |beta| limit, no spin-out, FMVSS 126 on sine-with-dwell runs, no moment below '
              '0.5 mu g in normal driving). Rates: % (passed/runs; Wilson 95 % interval).', '',
              '## Pass rate per variant', '',

@@ -227,7 +227,7 @@ def run_overrides(inputs: dict[str, Any], paths: dict[str, Path]) -> tuple[dict,
     overrides = dict(inputs['scenario_overrides'])
     found: dict[str, Any] = {}
     if 'sis_data' in inputs:
-        a_deg = inputs.get('a_deg') or _characteristic_angle(inputs, paths)
+        a_deg = _characteristic_angle(inputs, paths)
         amplitude = round(min(inputs['amplitude_A'] * a_deg, 300.0), 1)
         overrides['driver.steering.amplitude_deg'] = amplitude
         found = {'a_deg': a_deg, 'amplitude_deg': amplitude}
@@ -264,20 +264,23 @@ def execute(inputs: dict[str, Any]) -> dict[str, Any]:
     return row
 
 
+def failure_class(no_esc_passed: bool, oracle_passed: bool) -> str:
+    """The class of a failing run: caused by the ESC when the car without ESC passes
+    (whatever the oracle does); else out of physical reach when the oracle fails too;
+    else not prevented by the ESC."""
+    if no_esc_passed:
+        return 'caused by the ESC'
+    return 'out of physical reach' if not oracle_passed else 'not prevented by the ESC'
+
+
 def classify(inputs: dict, paths: dict[str, Path], overrides: dict, found: dict) -> dict:
     """A failing run paired with the same run without ESC and with the oracle ESC (true
-    state, true tire parameters): out of physical reach when the oracle fails too;
-    caused by the ESC when the car without ESC passes; else not prevented by the ESC."""
+    state, true tire parameters), classified by ``failure_class``."""
     none = evaluate(simulate(inputs, paths, 'none', overrides), inputs, found)
     oracle = evaluate(simulate(inputs, paths, inputs['variant'], overrides, oracle=True),
                       inputs, found)
-    if not oracle['passed']:
-        kind = 'out of physical reach'
-    elif none['passed']:
-        kind = 'caused by the ESC'
-    else:
-        kind = 'not prevented by the ESC'
-    return {'failure_class': kind, 'no_esc_passed': none['passed'],
+    return {'failure_class': failure_class(none['passed'], oracle['passed']),
+            'no_esc_passed': none['passed'],
             'no_esc_peak_abs_beta_deg': none['peak_abs_beta_deg'],
             'oracle_passed': oracle['passed'],
             'oracle_peak_abs_beta_deg': oracle['peak_abs_beta_deg']}

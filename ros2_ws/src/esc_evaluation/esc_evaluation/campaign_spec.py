@@ -36,6 +36,7 @@ import numpy as np
 from scipy.stats import qmc
 
 from esc_common.validation import ConfigError, Fields, load_yaml
+from esc_common.vehicle import ESC_CALIBRATION, PLANT_PHYSICS, vehicle_path
 from esc_plant_sim.scenario import load_scenario, scenario_path
 from esc_supervisor.supervisor import VARIANTS
 
@@ -160,6 +161,12 @@ def _factor(name: str, fields: Fields, design: str) -> Factor:
         elif kind.names is not None or name == 'vehicle':
             if not isinstance(item, str) or (kind.names and item not in kind.names):
                 raise ConfigError(f'{where}: {item!r} is not one of {list(kind.names or ["a car name"])}')
+            if name == 'vehicle':
+                for description in (ESC_CALIBRATION, PLANT_PHYSICS):
+                    try:
+                        vehicle_path(item, description)
+                    except ConfigError as err:
+                        raise ConfigError(f'{where}: {err}') from err
             values.append(item)
         else:
             number = Fields({'v': item}, where).number('v', kind.low, kind.high)
@@ -184,10 +191,13 @@ def _family(fields: Fields, common: dict[str, Factor | None], design: str) -> Fa
     except ConfigError as err:
         raise ConfigError(f'{fields.where}.scenario: {err}') from err
     name = fields.text('name', default=scenario)
-    directions = tuple(fields.raw('directions', default=['left']))
-    for d in directions:
-        if d not in ('left', 'right'):
-            raise ConfigError(f'{fields.where}.directions: {d!r} is not left or right')
+    directions = fields.raw('directions', default=['left'])
+    names = [str(d) for d in directions] if isinstance(directions, list) else []
+    if not names or len(set(names)) != len(names) or not set(names) <= {'left', 'right'} \
+            or names != directions:
+        raise ConfigError(f'{fields.where}.directions: {directions!r} must be a non-empty list of '
+                          'left and/or right, each once')
+    directions = tuple(directions)
     own = _factors(fields.sub('factors') if fields.has('factors') else None, design)
     normal = fields.flag('normal_driving', default=False)
     samples = None
@@ -234,7 +244,10 @@ def parse_spec(data: dict[str, Any], path: Path | None = None) -> CampaignSpec:
     design_fields.finish()
     if design != 'grid':
         _check_samples(samples, design, f'{where} design.samples')
-    variants = tuple(top.raw('variants', default=['proposed']))
+    variants = top.raw('variants', default=['proposed'])
+    if not isinstance(variants, list) or not variants or len(set(map(str, variants))) != len(variants):
+        raise ConfigError(f'{where} variants: {variants!r} must be a non-empty list, each variant once')
+    variants = tuple(variants)
     for v in variants:
         if v not in (*VARIANTS, 'none'):
             raise ConfigError(f"{where} variants: {v!r} is not one of {[*VARIANTS, 'none']}")
@@ -319,8 +332,9 @@ def scenario_overrides(family: Family, values: dict[str, Any], direction: str) -
         left, right = values['split_mu']
         out['road.split_mu'] = {'left': left, 'right': right}
     if 'mu_after' in values:
-        if not road.get('mu_steps'):
-            raise ConfigError(f'scenario {family.scenario} has no road.mu_steps')
+        if len(road.get('mu_steps', [])) != 1:
+            raise ConfigError(f'scenario {family.scenario}: mu_after needs exactly one road.mu_steps '
+                              f'entry, it has {len(road.get("mu_steps", []))}')
         out['road.mu_steps'] = [{**road['mu_steps'][0], 'mu': values['mu_after']}]
     if 'speed_kmh' in values:
         out['initial_speed_kmh'] = values['speed_kmh']
@@ -350,8 +364,10 @@ def design_points(spec: CampaignSpec, index: int, family: Family) -> list[tuple[
             ab = a.copy()
             ab[:, i] = b[:, i]
             blocks.append(('AB', i, ab))
+        names = [f.name for f in factors]
         return [({f.name: f.at(u) for f, u in zip(factors, row, strict=True)},
-                 {'saltelli_matrix': m, 'saltelli_column': i, 'saltelli_row': j})
+                 {'saltelli_matrix': m, 'saltelli_column': i, 'saltelli_row': j,
+                  'saltelli_factors': names})
                 for m, i, block in blocks for j, row in enumerate(block)]
     engine = {'sobol': lambda: qmc.Sobol(d, scramble=True, seed=seed),
               'halton': lambda: qmc.Halton(d, scramble=True, seed=seed),

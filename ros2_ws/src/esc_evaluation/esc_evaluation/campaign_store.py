@@ -41,8 +41,11 @@ RECORD_COLUMNS = {'code_version': _STR, 'git_commit': _STR, 'versions': _STR, 'i
 SCHEMA = pa.schema([pa.field(name, kind) for table in
                     (INPUT_COLUMNS, FACTOR_COLUMNS, METRIC_COLUMNS, RECORD_COLUMNS)
                     for name, kind in table.items()])
-#: columns that differ between two computations of the same run
-VOLATILE = ('wall_time_s',)
+#: columns that differ between two computations of the same run (the commit's "+dirty"
+#: also sees specs and tests, which the code version leaves out)
+VOLATILE = ('wall_time_s', 'git_commit')
+#: the error of a row whose worker died (lost node, OOM): computed again on resume
+WORKER_ERROR = "worker: "
 
 
 def factor_cell(name: str, value: Any) -> Any:
@@ -82,18 +85,20 @@ class RowStore:
         return ([self.compacted] if self.compacted.is_file() else []) + files
 
     def read(self) -> pa.Table:
-        """Every finished row (the first of any duplicate key), in the runs' order."""
+        """Every finished row (the newest of any duplicate key: a run whose worker died,
+        computed again), in the runs' order."""
         tables = [pq.read_table(f, schema=SCHEMA) for f in self._files()]
         if not tables:
             return SCHEMA.empty_table()
         table = pa.concat_tables(tables)
         keys = table.column('run_id').to_pylist()
-        first = sorted({k: i for i, k in reversed(list(enumerate(keys)))}.values())
-        table = table.take(first)
-        return table.sort_by('index')
+        newest = sorted({k: i for i, k in enumerate(keys)}.values())
+        return table.take(newest).sort_by('index')
 
     def done(self) -> set[str]:
-        return set(self.read().column('run_id').to_pylist())
+        """Keys of the rows that need no new run: all but those whose worker died."""
+        rows = self.read().select(['run_id', 'error']).to_pylist()
+        return {r['run_id'] for r in rows if not r['error'].startswith(WORKER_ERROR)}
 
     def add(self, record: dict[str, Any], every_s: float = 2.0) -> None:
         self._pending.append(record)

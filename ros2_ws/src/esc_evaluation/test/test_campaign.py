@@ -1,6 +1,6 @@
 """The CI campaign on a local Ray: its rows, re-runs bit for bit, the report, resume after
-Ctrl-C and after a killed driver (no run computed twice, same rows, no Ray process left),
-a failing run as a row, and a bus sample equal to the offline rows."""
+Ctrl-C, SIGTERM and a killed driver (no run computed twice, same rows, no Ray process
+left), a failing run as a row, and a bus sample equal to the offline rows."""
 import json
 import math
 from pathlib import Path
@@ -119,7 +119,7 @@ def test_interrupted_and_killed_campaigns_resume_without_computing_a_run_twice(c
     spec_file.write_text(yaml.safe_dump(data, sort_keys=False))
     out = tmp_path / 'out'
     parts = out / 'rows'
-    for how in (signal.SIGINT, signal.SIGKILL):
+    for how in (signal.SIGINT, signal.SIGTERM, signal.SIGKILL):
         before = len(RowStore(out).read()) if out.exists() else 0
         proc = _campaign(spec_file, out)
         try:
@@ -127,7 +127,9 @@ def test_interrupted_and_killed_campaigns_resume_without_computing_a_run_twice(c
         finally:
             proc.send_signal(how)
             log = proc.communicate(timeout=60)[0]
-        assert proc.returncode == (130 if how == signal.SIGINT else -signal.SIGKILL), log
+        assert proc.returncode == (-signal.SIGKILL if how == signal.SIGKILL else 130), log
+        if how != signal.SIGKILL:
+            assert f'{how.name}: stopping' in log, log
         assert wait_for(lambda: not ray_processes(), 20), ray_processes()
     kept = RowStore(out).read().to_pylist()
     counts = run_campaign(load_spec(spec_file), out, workers=2, address=None, progress=False, chunk=3)

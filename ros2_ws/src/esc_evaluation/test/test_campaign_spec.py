@@ -36,6 +36,10 @@ def spec(**changes):
     ({'families': [{'scenario': 'split_mu_straight_brake', 'factors': {'mu': {'values': [0.5]}}}]},
      'has no road.mu'),
     ({'families': [{'scenario': 'moderate_lane_change', 'speed': 3}]}, "unknown field(s) ['speed']"),
+    ({'families': [{'scenario': 'moderate_lane_change', 'directions': []}]}, 'families[0].directions'),
+    ({'families': [{'scenario': 'moderate_lane_change', 'directions': ['left', 'left']}]}, 'each once'),
+    ({'variants': ['proposed', 'proposed']}, 'each variant once'),
+    ({'factors': {'vehicle': {'values': ['no_such_car']}}}, 'factors.vehicle.values[0]'),
 ])
 def test_a_bad_spec_is_refused_naming_the_field(changes, named):
     with pytest.raises(ConfigError) as err:
