@@ -1,5 +1,5 @@
 # The release campaign: the ESC over its operating envelope, 5952 runs (1984 design points
-# and directions x 3 variants), about 25 min on 2 workers (README, "Campaigns").
+# and directions x 3 variants), 1427 s on 2 local workers here (README, "Campaigns").
 #   scripts/campaign release --report
 # Factors drawn as scrambled Sobol' points per family (seeded); every point runs with each
 # variant on identical inputs, each manoeuvre in both directions where it has a mirror.
