@@ -93,6 +93,21 @@ def package_share_dir(package: str, folder: str) -> Path:
     return Path(__file__).resolve().parents[2] / package / folder
 
 
+def shipped_file(package: str, folder: str, name_or_path: str | Path, what: str) -> Path:
+    """A YAML file given by path (``.yaml`` / ``.yml``: as it is) or by the name of one
+    the package ships in ``share/<package>/<folder>``; an unknown name is refused with
+    the ``what`` and the names there."""
+    candidate = Path(name_or_path)
+    if candidate.suffix in ('.yaml', '.yml'):
+        return candidate
+    folder_path = package_share_dir(package, folder)
+    path = folder_path / f'{name_or_path}.yaml'
+    if not path.is_file():
+        known = sorted(p.stem for p in folder_path.glob('*.yaml'))
+        raise ConfigError(f'{what} {name_or_path!r} not found in {folder_path}; known: {known}')
+    return path
+
+
 def package_config_dir(package: str) -> Path:
     """Installed ``share/<package>/config``, else ``src/<package>/config`` in this tree."""
     return package_share_dir(package, 'config')

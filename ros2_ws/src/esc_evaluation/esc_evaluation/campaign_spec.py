@@ -35,6 +35,7 @@ from typing import Any
 import numpy as np
 from scipy.stats import qmc
 
+from esc_common.config import shipped_file
 from esc_common.validation import ConfigError, Fields, load_yaml
 from esc_common.vehicle import ESC_CALIBRATION, PLANT_PHYSICS, vehicle_path
 from esc_plant_sim.scenario import load_scenario, scenario_path
@@ -278,20 +279,8 @@ def load_spec(path: str | Path) -> CampaignSpec:
     return parse_spec(load_yaml(path), path)
 
 
-def spec_dir() -> Path:
-    from esc_common.config import package_share_dir
-    return package_share_dir('esc_evaluation', 'campaigns')
-
-
 def spec_path(name_or_path: str | Path) -> Path:
-    candidate = Path(name_or_path)
-    if candidate.suffix in ('.yaml', '.yml'):
-        return candidate
-    path = spec_dir() / f'{name_or_path}.yaml'
-    if not path.is_file():
-        known = sorted(p.stem for p in spec_dir().glob('*.yaml'))
-        raise ConfigError(f'campaign spec {name_or_path!r} not found in {spec_dir()}; known: {known}')
-    return path
+    return shipped_file('esc_evaluation', 'campaigns', name_or_path, 'campaign spec')
 
 
 # ---- from a design point to a run's inputs -------------------------------------------

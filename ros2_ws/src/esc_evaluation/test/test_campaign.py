@@ -8,11 +8,11 @@ import shutil
 import signal
 import subprocess
 import sys
-import time
 
 import pytest
 import yaml
 
+from esc_bringup.bus_testing import wait_until
 from esc_common.vehicle import vehicle_dir
 from esc_evaluation.campaign import bus_sample, rerun, run_campaign
 from esc_evaluation.campaign_report import write_report
@@ -34,15 +34,6 @@ def ray_processes() -> list[str]:
             if cmd.startswith('ray::') or ('ray/' in cmd and any(n in cmd for n in RAY_NAMES)):
                 out.append(f'{entry.name} {cmd[:80]}')
     return out
-
-
-def wait_for(condition, timeout: float) -> bool:
-    end = time.monotonic() + timeout
-    while time.monotonic() < end:
-        if condition():
-            return True
-        time.sleep(0.2)
-    return condition()
 
 
 def stable(row: dict) -> dict:
@@ -123,14 +114,14 @@ def test_interrupted_and_killed_campaigns_resume_without_computing_a_run_twice(c
         before = len(RowStore(out).read()) if out.exists() else 0
         proc = _campaign(spec_file, out)
         try:
-            assert wait_for(lambda b=before: len(RowStore(out).read()) > b if parts.is_dir() else False, 120)
+            assert wait_until(lambda b=before: parts.is_dir() and len(RowStore(out).read()) > b, 120)
         finally:
             proc.send_signal(how)
             log = proc.communicate(timeout=60)[0]
         assert proc.returncode == (-signal.SIGKILL if how == signal.SIGKILL else 130), log
         if how != signal.SIGKILL:
             assert f'{how.name}: stopping' in log, log
-        assert wait_for(lambda: not ray_processes(), 20), ray_processes()
+        assert wait_until(lambda: not ray_processes(), 20), ray_processes()
     kept = RowStore(out).read().to_pylist()
     counts = run_campaign(load_spec(spec_file), out, workers=2, address=None, progress=False, chunk=3)
     rows = RowStore(out).read().to_pylist()
@@ -145,4 +136,4 @@ def test_interrupted_and_killed_campaigns_resume_without_computing_a_run_twice(c
 
 
 def test_no_ray_process_outlives_the_tests():
-    assert wait_for(lambda: not ray_processes(), 20), ray_processes()
+    assert wait_until(lambda: not ray_processes(), 20), ray_processes()

@@ -13,7 +13,7 @@ from typing import Any
 
 import numpy as np
 
-from esc_common.config import package_share_dir
+from esc_common.config import package_share_dir, shipped_file
 from esc_common.validation import ConfigError, Fields, load_yaml
 from esc_common.vehicle import CarData
 from esc_plant_sim import driver as drv
@@ -60,14 +60,7 @@ def scenario_dir() -> Path:
 
 
 def scenario_path(name_or_path: str | Path) -> Path:
-    candidate = Path(name_or_path)
-    if candidate.suffix in ('.yaml', '.yml'):
-        return candidate
-    path = scenario_dir() / f'{name_or_path}.yaml'
-    if not path.is_file():
-        known = sorted(p.stem for p in scenario_dir().glob('*.yaml'))
-        raise ConfigError(f'scenario {name_or_path!r} not found in {scenario_dir()}; known: {known}')
-    return path
+    return shipped_file('esc_plant_sim', 'scenarios', name_or_path, 'scenario')
 
 
 def _apply_overrides(data: dict[str, Any], overrides: dict[str, Any], where: str) -> None:
