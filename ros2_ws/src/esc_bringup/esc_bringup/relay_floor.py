@@ -29,7 +29,7 @@ from rosgraph_msgs.msg import Clock
 from esc_common import topics
 from esc_interfaces.msg import BrakeCommand, PlantTruth, SensorData
 from esc_ros.conversions import step_stamp
-from esc_ros.ros_node import make_executor, message_class, stack_qos
+from esc_ros.ros_node import make_executor, message_class, publisher_qos, stack_qos
 
 #: role: (driving input, other inputs of the same step, inputs of the step before, outputs)
 ROLES = {
@@ -60,9 +60,9 @@ class Relay(Node):
     def __init__(self, role: str) -> None:
         super().__init__(role)
         self.driving, self.same_step, self.step_before, outputs = ROLES[role]
-        qos = stack_qos()
-        self.pubs = [(self.create_publisher(msg_type(t), t, qos), prebuilt(t)) for t in outputs]
-        self.create_publisher(DiagnosticArray, topics.DIAGNOSTICS, qos)   # as every node has
+        qos, out_qos = stack_qos(), publisher_qos()
+        self.pubs = [(self.create_publisher(msg_type(t), t, out_qos), prebuilt(t)) for t in outputs]
+        self.create_publisher(DiagnosticArray, topics.DIAGNOSTICS, out_qos)   # as every node has
         self.seen: dict[str, set[int]] = {t: set() for t in (self.driving, *self.same_step,
                                                               *self.step_before)}
         self.published: set[int] = set()
@@ -95,14 +95,14 @@ class FloorPlant(Node):
 
     def __init__(self) -> None:
         super().__init__('plant_sim')
-        qos = stack_qos()
+        qos = publisher_qos()
         self.sensor_pub = self.create_publisher(SensorData, topics.SENSORS, qos)
         self.clock_pub = self.create_publisher(Clock, topics.CLOCK, qos)
         self.truth_pub = self.create_publisher(PlantTruth, topics.PLANT_TRUTH, qos)
         self.create_publisher(DiagnosticArray, topics.DIAGNOSTICS, qos)
         self.sensors, self.truth, self.clock = prebuilt(topics.SENSORS), prebuilt(topics.PLANT_TRUTH), Clock()
         self.arrived: dict[int, float] = {}
-        self.create_subscription(BrakeCommand, topics.BRAKE_COMMAND, self.on_command, qos)
+        self.create_subscription(BrakeCommand, topics.BRAKE_COMMAND, self.on_command, stack_qos())
 
     def on_command(self, msg: BrakeCommand) -> None:
         self.arrived.setdefault(msg.step, time.perf_counter())

@@ -57,12 +57,12 @@ def test_run_stack_records_everything_and_matches_offline(tmp_path):
 
 def test_lockstep_closed_loop_has_no_gaps_and_equals_offline(tmp_path):
     from esc_interfaces.msg import BrakeCommand, SensorData
-    from esc_ros.ros_node import stack_qos
+    from esc_ros.ros_node import publisher_qos, stack_qos
     bag = tmp_path / 'lockstep'
     sent = []
     with isolated_domain() as domain, ProcessSupervisor(tmp_path / 'logs') as sup, \
             InProcessNode('test_controller', domain) as ctl:
-        pub = ctl.node.create_publisher(BrakeCommand, topics.BRAKE_COMMAND, stack_qos())
+        pub = ctl.node.create_publisher(BrakeCommand, topics.BRAKE_COMMAND, publisher_qos())
 
         def on_sensor(msg: SensorData) -> None:
             cmd = BrakeCommand(version=BrakeCommand.VERSION, step=msg.step)
@@ -107,10 +107,10 @@ def test_lockstep_closed_loop_has_no_gaps_and_equals_offline(tmp_path):
 
 def test_plant_applies_driver_pressure_when_commands_stop(tmp_path):
     from esc_interfaces.msg import BrakeCommand, SensorData
-    from esc_ros.ros_node import stack_qos
+    from esc_ros.ros_node import publisher_qos, stack_qos
     with isolated_domain() as domain, ProcessSupervisor(tmp_path / 'logs') as sup, \
             InProcessNode('dying_controller', domain) as ctl:
-        pub = ctl.node.create_publisher(BrakeCommand, topics.BRAKE_COMMAND, stack_qos())
+        pub = ctl.node.create_publisher(BrakeCommand, topics.BRAKE_COMMAND, publisher_qos())
 
         def on_sensor(msg: SensorData) -> None:
             if msg.step < 100:                     # the controller "dies" after step 99

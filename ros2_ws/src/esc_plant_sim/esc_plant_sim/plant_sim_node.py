@@ -70,6 +70,7 @@ from esc_ros.ros_node import (
     StopFlag,
     TimingLog,
     declare,
+    publisher_qos,
     run_node,
     stack_qos,
 )
@@ -217,18 +218,18 @@ class PlantSimNode(Node):
         self._command_at: dict[int, float] = {}
 
     def _create_endpoints(self) -> None:
-        qos = stack_qos()
-        # DDS-level matching (not graph discovery) decides when the first step may go out,
-        # so a reliable subscriber that is up receives step 0.
+        # DDS-level matching (not graph discovery) decides when the first step may go out;
+        # the writers are transient-local, so a recorder whose side of the matching
+        # completes after step 0 went out still receives it (ros_node.publisher_qos).
         self.matched: dict[str, int] = {}
-        self.clock_pub = self._publisher(Clock, topics.CLOCK, qos)
-        self.sensor_pub = self._publisher(SensorData, topics.SENSORS, qos)
-        self.truth_pub = self._publisher(PlantTruth, topics.PLANT_TRUTH, qos)
+        self.clock_pub = self._publisher(Clock, topics.CLOCK, publisher_qos())
+        self.sensor_pub = self._publisher(SensorData, topics.SENSORS, publisher_qos())
+        self.truth_pub = self._publisher(PlantTruth, topics.PLANT_TRUTH, publisher_qos())
         self.diag = Diagnostics(
             self, PLANT_DIAGNOSTICS, 'plant',
             PublisherEventCallbacks(matched=self._matched(topics.DIAGNOSTICS)))
         self.create_subscription(
-            BrakeCommand, topics.BRAKE_COMMAND, self._on_command, qos,
+            BrakeCommand, topics.BRAKE_COMMAND, self._on_command, stack_qos(),
             event_callbacks=SubscriptionEventCallbacks(matched=self._matched(topics.BRAKE_COMMAND)))
         self.create_service(ResetRun, RESET_SERVICE, self._on_reset)
         self._reset_client_node = None

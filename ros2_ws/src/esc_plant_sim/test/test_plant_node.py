@@ -134,7 +134,7 @@ def test_plant_node_publishes_deliveries_applies_safe_state_and_says_what_it_wai
     from rosgraph_msgs.msg import Clock
 
     from esc_interfaces.msg import BrakeCommand, PlantTruth, SensorData
-    from esc_ros.ros_node import stack_qos
+    from esc_ros.ros_node import publisher_qos, stack_qos
     sensor_steps, truth, waiting = [], {}, []
     with nodes(tmp_path) as start, peer(start.domain) as node:
         qos = stack_qos()
@@ -155,7 +155,7 @@ def test_plant_node_publishes_deliveries_applies_safe_state_and_says_what_it_wai
         def on_diagnostics(msg: DiagnosticArray) -> None:
             status = msg.status[0]
             if status.message.startswith('waiting for peers') and not waiting:
-                pub.append(node.create_publisher(BrakeCommand, topics.BRAKE_COMMAND, qos))
+                pub.append(node.create_publisher(BrakeCommand, topics.BRAKE_COMMAND, publisher_qos()))
             waiting.append((msg.header.stamp.sec, msg.header.stamp.nanosec, status.level, status.message))
 
         node.create_subscription(SensorData, topics.SENSORS, on_sensors, qos)

@@ -88,11 +88,11 @@ def stamp_of(cdr: bytes) -> int:
 
 
 def offered_qos() -> list[Qos]:
-    """The stack's publisher QoS (reliable, volatile, keep-last STACK_DEPTH), as stored
+    """The stack's publisher QoS (reliable, transient-local, keep-last STACK_DEPTH), as stored
     in metadata.yaml so that ``ros2 bag play`` republishes with it."""
     infinite = QosTime(sec=2147483647, nsec=4294967295)
     return [Qos(history=QosHistory.KEEP_LAST, depth=STACK_DEPTH,
-                reliability=QosReliability.RELIABLE, durability=QosDurability.VOLATILE,
+                reliability=QosReliability.RELIABLE, durability=QosDurability.TRANSIENT_LOCAL,
                 deadline=infinite, lifespan=infinite, liveliness=QosLiveliness.AUTOMATIC,
                 liveliness_lease_duration=infinite, avoid_ros_namespace_conventions=False)]
 

@@ -51,6 +51,7 @@ from esc_ros.ros_node import (
     Stopwatch,
     TimingLog,
     declare,
+    publisher_qos,
     stack_qos,
     take_queued,
 )
@@ -280,7 +281,7 @@ class EscNode(Node):
                            'silent_s': f'{silent_for:.1f}'})
 
     def publisher(self, msg_type, topic: str):
-        pub = self.create_publisher(msg_type, topic, self.qos)
+        pub = self.create_publisher(msg_type, topic, publisher_qos())
         self._pubs[topic] = pub
         self.sent[topic] = 0
         return pub

@@ -41,7 +41,7 @@ from zstandard import ZstdError
 from esc_common import topics
 from esc_ros.bag_io import definition_mismatches, stamp_of
 from esc_ros.conversions import stamp_from_ns
-from esc_ros.ros_node import StopFlag, init_rclpy, make_executor, message_class, stack_qos
+from esc_ros.ros_node import StopFlag, init_rclpy, make_executor, message_class, publisher_qos
 
 #: longest single wait (s): a signal is handled between two slices
 SLICE_S = 0.05
@@ -208,10 +208,10 @@ class Player:
         self.connections = [c for c in reader.connections if c.topic in wanted]
         self.matched = {t: 0 for t in wanted}
         self.pubs = {c.topic: node.create_publisher(
-            message_class(c.msgtype), c.topic, stack_qos(),
+            message_class(c.msgtype), c.topic, publisher_qos(),
             event_callbacks=PublisherEventCallbacks(matched=self._matched(c.topic)))
             for c in self.connections}
-        self.clock_pub = node.create_publisher(Clock, topics.CLOCK, stack_qos()) \
+        self.clock_pub = node.create_publisher(Clock, topics.CLOCK, publisher_qos()) \
             if clock and topics.CLOCK not in wanted else None
 
     def _matched(self, topic: str):

@@ -114,7 +114,7 @@ def message_class(type_name: str) -> type:
 
 
 def stack_qos() -> QoSProfile:
-    """Reliable, volatile, keep-last STACK_DEPTH: the QoS of every stack topic.
+    """Reliable, volatile, keep-last STACK_DEPTH: what every ESC node's reader asks for.
 
     Reliable so the recorder (reliable) matches every publisher and can count what
     they sent; volatile because a late joiner must not act on stale vehicle data.
@@ -124,11 +124,27 @@ def stack_qos() -> QoSProfile:
                       durability=DurabilityPolicy.VOLATILE)
 
 
+def publisher_qos() -> QoSProfile:
+    """Reliable, transient-local, keep-last STACK_DEPTH: every stack publisher.
+
+    A publisher's "matched" event says that it has found the reader, not that the
+    reader has found it; a volatile reader that completes discovery after the first
+    samples were sent never gets them. Transient-local lets the recorder (which asks
+    for it) fetch those samples from the writer's history; readers that ask for
+    volatile (every ESC node, a viewer) still get no history.
+    """
+    return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=STACK_DEPTH,
+                      reliability=ReliabilityPolicy.RELIABLE,
+                      durability=DurabilityPolicy.TRANSIENT_LOCAL)
+
+
 def recorder_qos() -> QoSProfile:
     """Reliable keep-all: the recorder's reader never replaces a sample it has not taken
-    yet, so a stall of the recorder (disk, scheduling) cannot lose messages."""
+    yet, so a stall of the recorder (disk, scheduling) cannot lose messages;
+    transient-local, so samples sent before its side of discovery completed reach it
+    from the publisher's history (see :func:`publisher_qos`)."""
     return QoSProfile(history=HistoryPolicy.KEEP_ALL, reliability=ReliabilityPolicy.RELIABLE,
-                      durability=DurabilityPolicy.VOLATILE)
+                      durability=DurabilityPolicy.TRANSIENT_LOCAL)
 
 
 def declare(node: Node, name: str, default: Any, description: str,
@@ -184,7 +200,7 @@ class Diagnostics:
         self.node = node
         self.name = name
         self.hardware_id = hardware_id
-        self.pub = node.create_publisher(DiagnosticArray, DIAGNOSTICS, stack_qos(),
+        self.pub = node.create_publisher(DiagnosticArray, DIAGNOSTICS, publisher_qos(),
                                          event_callbacks=event_callbacks)
         self.count = 0
         self._refused_at: dict[str, float] = {}     # topic -> wall time of its last report

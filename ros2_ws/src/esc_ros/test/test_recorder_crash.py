@@ -252,8 +252,8 @@ def publish(node, duration: float, sent: dict[int, float]) -> None:
     from rosgraph_msgs.msg import Clock
 
     from esc_interfaces.msg import PlantTruth, SensorData
-    from esc_ros.ros_node import stack_qos
-    pubs = {t: node.create_publisher(cls, t, stack_qos())
+    from esc_ros.ros_node import publisher_qos
+    pubs = {t: node.create_publisher(cls, t, publisher_qos())
             for t, cls in (('/clock', Clock), ('/esc/sensors', SensorData), ('/esc/plant/truth', PlantTruth))}
     if not wait_until(lambda: all(p.get_subscription_count() >= len(KILLS) for p in pubs.values()), 30):
         return
