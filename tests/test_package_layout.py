@@ -23,6 +23,7 @@ SRC = Path(__file__).resolve().parents[1] / 'ros2_ws' / 'src'
 # python3-mcap-ros2-support-pip and python3-osqp-pip follow the naming rule and are still
 # to be confirmed in (or added to) rosdistro.
 PYTHON_KEYS = {
+    'foxglove': 'python3-foxglove-sdk-pip',
     'matplotlib': 'python3-matplotlib',
     'mcap': 'python3-mcap-pip',
     'mcap_ros2': 'python3-mcap-ros2-support-pip',
@@ -35,12 +36,13 @@ PYTHON_KEYS = {
     'rosbags': 'python3-rosbags-pip',
     'scipy': 'python3-scipy',
     'tqdm': 'python3-tqdm',
+    'websockets': 'python3-websockets',
     'yaml': 'python3-yaml',
     'zstandard': 'python3-zstandard',
 }
 # ROS 2 Jazzy packages imported by their own name (rosdep resolves them from the distro).
 ROS_PACKAGES = {'ament_index_python', 'builtin_interfaces', 'diagnostic_msgs', 'domain_coordinator',
-                'rcl_interfaces', 'rclpy', 'rosgraph_msgs', 'std_srvs'}
+                'geometry_msgs', 'rcl_interfaces', 'rclpy', 'rosgraph_msgs', 'std_srvs'}
 
 ROS_ONLY = {'rclpy', 'rosbags', 'mcap', 'mcap_ros2', 'esc_interfaces'}
 GLUE_PACKAGE = 'esc_ros'

@@ -45,10 +45,12 @@ class BusSession:
 
     def __init__(self, domain: int, mode: str = 'lockstep', time_scale: float = 1.0,
                  timeout: float = 600.0, extra: dict[str, dict] | None = None,
-                 niceness: dict[str, int] | None = None) -> None:
+                 niceness: dict[str, int] | None = None, foxglove_port: int | None = None) -> None:
         """``timeout``: wall s per run; ``extra``: parameters per node at process start;
-        ``niceness``: per process (default stack_processes.BACKGROUND_NICENESS)."""
+        ``niceness``: per process (default stack_processes.BACKGROUND_NICENESS);
+        ``foxglove_port``: also run the Foxglove bridge, on that port."""
         self.niceness = niceness
+        self.foxglove_port = foxglove_port
         self.domain = domain
         self.mode = mode
         self.time_scale = time_scale
@@ -114,7 +116,7 @@ class BusSession:
         self.with_esc = run['variant'] != 'none'
         self.sup = ProcessSupervisor(self.work / 'logs').__enter__()
         self.node_params = start_stack(self.sup, self.domain, run['variant'], bag, self.extra,
-                                       self.mode, run['vehicle'], self.niceness)
+                                       self.mode, run['vehicle'], self.niceness, self.foxglove_port)
         plant = {
             'scenario': run['scenario'], 'vehicle': run['plant_vehicle'], 'mode': self.mode,
             'time_scale': self.time_scale,
@@ -124,6 +126,7 @@ class BusSession:
             'reset_nodes': [name for _, name, _ in ESC_NODES] * self.with_esc + ['recorder'],
             # sensor readers: the recorder, and the estimator and coordinator with the ESC
             'wait_for_subscribers': 3 if self.with_esc else 1, **STRICT,
+            'extra_readers': int(self.foxglove_port is not None),   # the bridge reads every topic
             **self.extra.get('plant_sim', {})}
         self.node_params['plant_sim'] = plant
         self.sup.start('plant_sim', [executable('esc_plant_sim', 'plant_sim'),
@@ -213,7 +216,7 @@ class BusSession:
 
     # ---- end -------------------------------------------------------------------------
     def close(self) -> dict[str, int | None]:
-        """Stop every process (the ESC nodes, the recorder, then the plant); their exit
+        """Stop every process (the ESC nodes, the recorder, the bridge, then the plant); their exit
         codes (also in ``exit_codes``), the logs copied into the last bag."""
         if self.sup is None:
             return self.exit_codes
@@ -222,6 +225,8 @@ class BusSession:
             self._client_node = self._client = None
         codes = {name: self.sup.stop(name) for _, name, _ in ESC_NODES if name in self.sup.processes}
         codes['recorder'] = self.sup.stop('recorder')
+        if 'foxglove_bridge' in self.sup.processes:
+            codes['foxglove_bridge'] = self.sup.stop('foxglove_bridge')
         if 'plant_sim' in self.sup.processes:
             codes['plant_sim'] = self.sup.stop('plant_sim')
         self.sup.__exit__(None, None, None)

@@ -7,6 +7,7 @@ the test fails.
 from collections.abc import Iterator
 import contextlib
 from pathlib import Path
+import socket
 
 import domain_coordinator
 
@@ -14,7 +15,7 @@ from esc_bringup.graph import InProcessNode, wait_for_graph, wait_until
 from esc_bringup.process_supervisor import ProcessSupervisor
 from esc_bringup.stack_processes import executable, node_env, params_file, ros_args, start_stack
 
-__all__ = ['InProcessNode', 'isolated_domain', 'realtime_stack', 'start_node',
+__all__ = ['InProcessNode', 'free_port', 'isolated_domain', 'realtime_stack', 'start_node',
            'wait_for_graph', 'wait_until']
 
 
@@ -23,6 +24,13 @@ def isolated_domain() -> Iterator[int]:
     """A ROS_DOMAIN_ID no other test run on this machine holds."""
     with domain_coordinator.domain_id() as domain:
         yield domain
+
+
+def free_port() -> int:
+    """A TCP port on 127.0.0.1 that nothing listens on now (the OS picks it)."""
+    with socket.socket() as probe:
+        probe.bind(('127.0.0.1', 0))
+        return probe.getsockname()[1]
 
 
 def start_node(sup: ProcessSupervisor, package: str, exe: str, domain: int,

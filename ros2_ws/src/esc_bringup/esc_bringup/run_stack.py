@@ -5,6 +5,8 @@ under bags/, and print a summary computed from the bag.
     ros2 run esc_bringup run_stack                      # high mu, ESC off and on, compared
     ros2 run esc_bringup run_stack --scenario paper_low_mu_slalom_brake --variant proposed
     ros2 run esc_bringup run_stack --variant none       # the plant and the driver only
+    ros2 run esc_bringup run_stack --variant proposed --mode realtime --foxglove
+                                   # and watch it in Foxglove at ws://127.0.0.1:8765
     ros2 run esc_bringup run_stack --variant proposed --plant-vehicle /tmp/heavy_sedan
                                    # model mismatch: the ESC keeps the scenario car's esc.yaml
 
@@ -29,16 +31,17 @@ from esc_supervisor.supervisor import VARIANTS
 def run_once(scenario: str, variant: str, mode: str, bag: Path, domain: int,
              overrides: dict, time_scale: float = 1.0, timeout: float = 600.0,
              extra: dict[str, dict] | None = None, vehicle: str | None = None,
-             plant_vehicle: str | None = None, niceness: dict[str, int] | None = None
-             ) -> tuple[int, dict]:
+             plant_vehicle: str | None = None, niceness: dict[str, int] | None = None,
+             foxglove_port: int | None = None) -> tuple[int, dict]:
     """One run in a stack of its own (a BusSession of one run); ``variant`` 'none' starts
     no ESC node. ``vehicle`` (car name or folder; None: the scenario's) gives every ESC
     node its esc.yaml and the plant its plant.yaml; ``plant_vehicle`` (car name, folder or
     plant.yaml path) gives the plant another car (model mismatch). ``extra`` adds
     parameters per node, ``niceness`` sets each process's (default
-    stack_processes.BACKGROUND_NICENESS). The summary also has every process's exit code;
+    stack_processes.BACKGROUND_NICENESS); ``foxglove_port`` also runs the Foxglove bridge
+    there. The summary also has every process's exit code;
     a code other than 0 fails the run."""
-    with BusSession(domain, mode, time_scale, timeout, extra, niceness) as session:
+    with BusSession(domain, mode, time_scale, timeout, extra, niceness, foxglove_port) as session:
         code, summary = session.run(scenario, variant, bag, overrides, vehicle, plant_vehicle)
         codes = session.close()
         interrupted = session.interrupted
@@ -71,6 +74,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument('--name', help='bag name prefix (default: <scenario>_<UTC time>)')
     parser.add_argument('--domain-id', type=int, default=int(os.environ.get('ROS_DOMAIN_ID', '0')))
     parser.add_argument('--timeout', type=float, default=600.0, help='wall-time limit per run, s')
+    parser.add_argument('--foxglove', nargs='?', type=int, const=8765, metavar='PORT',
+                        help='also serve the run live to Foxglove at ws://127.0.0.1:PORT '
+                             '(default 8765); try --mode realtime to watch at the pace of the car')
     args = parser.parse_args(argv)
     variants = args.variant or ['off', 'proposed']
     try:                                  # refuse a bad scenario or vehicle before any process
@@ -94,7 +100,7 @@ def main(argv: list[str] | None = None) -> int:
               f'(ROS_DOMAIN_ID={args.domain_id})', file=sys.stderr, flush=True)
         code, summary = run_once(args.scenario, variant, args.mode, bag, args.domain_id,
                                  overrides, args.time_scale, args.timeout, vehicle=args.vehicle,
-                                 plant_vehicle=args.plant_vehicle)
+                                 plant_vehicle=args.plant_vehicle, foxglove_port=args.foxglove)
         status = status or code
         results[variant] = summary
     print(json.dumps(results if len(results) > 1 else next(iter(results.values())), indent=2))

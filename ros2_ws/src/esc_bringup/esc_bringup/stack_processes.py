@@ -68,10 +68,13 @@ def git_output(root: Path, *args: str) -> str:
 
 def start_stack(sup: ProcessSupervisor, domain: int, variant: str, bag: Path,
                 extra: dict[str, dict], mode: str = 'realtime', vehicle: str | None = None,
-                niceness: dict[str, int] | None = None) -> dict[str, dict]:
+                niceness: dict[str, int] | None = None,
+                foxglove_port: int | None = None) -> dict[str, dict]:
     """The recorder and, unless ``variant`` is 'none', the four ESC nodes for the plant's
     ``mode``, with the calibration of ``vehicle`` (None: their config's) and ``niceness``
-    per process (default BACKGROUND_NICENESS); returns the parameters given to each node.
+    per process (default BACKGROUND_NICENESS); with ``foxglove_port`` also the Foxglove
+    bridge on that port (every ESC node then waits for it as one more reader of each
+    output: ``extra_readers``). Returns the parameters given to each node.
 
     No wait for the graph: every ESC node subscribes to its driving input only once its
     outputs have all their readers (wait_for_readers, DDS matching), and the plant steps
@@ -85,10 +88,18 @@ def start_stack(sup: ProcessSupervisor, domain: int, variant: str, bag: Path,
                            *ros_args(node_params['recorder'],
                                      params_file('esc_ros', 'recorder.yaml'))], env,
               niceness=niceness.get('recorder', 0))
+    if foxglove_port is not None:
+        node_params['foxglove_bridge'] = {'port': foxglove_port, 'use_sim_time': True, **STRICT,
+                                          **extra.get('foxglove_bridge', {})}
+        sup.start('foxglove_bridge', [executable('esc_ros', 'foxglove_bridge'),
+                                      *ros_args(node_params['foxglove_bridge'],
+                                                params_file('esc_ros', 'foxglove_bridge.yaml'))],
+                  env)
     if variant == 'none':
         return node_params
     for package, name, config in ESC_NODES:
         params = {'use_sim_time': True, 'wait_for_readers': True, **STRICT,
+                  'extra_readers': int(foxglove_port is not None),
                   **({'vehicle': vehicle} if vehicle else {}),
                   **extra.get(name, {})}
         if mode == 'lockstep':

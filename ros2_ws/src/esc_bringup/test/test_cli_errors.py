@@ -54,6 +54,7 @@ BAD_COMMANDS = [
     ('esc_ros', 'recorder', ['-p', 'drain_s:=-1.0'], 'drain_s: -1.0 is outside [0.0, 10.0]'),
 ]
 HELP = [('esc_plant_sim', 'plant_sim', 'time_scale'), ('esc_ros', 'recorder', 'drain_s'),
+        ('esc_ros', 'foxglove_bridge', 'decimation'),
         ('esc_estimators', 'estimator', 'lateral_gain'), ('esc_estimators', 'tire_identifier', 'mu_bounds'),
         ('esc_supervisor', 'supervisor', 'horizon'), ('esc_coordinator', 'coordinator', 'slip_limit'),
         ('esc_bringup', 'run_stack', '--scenario'), ('esc_ros', 'replay', '--rate'),

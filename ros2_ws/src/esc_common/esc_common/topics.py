@@ -9,6 +9,8 @@ CLOCK: Final = '/clock'
 DIAGNOSTICS: Final = '/diagnostics'
 SENSORS: Final = 'esc/sensors'
 PLANT_TRUTH: Final = 'esc/plant/truth'
+#: the car's true pose in the 'map' frame, for a viewer's 3D panel (from PlantTruth)
+PLANT_POSE: Final = 'esc/plant/pose'
 VEHICLE_STATE: Final = 'esc/vehicle_state'
 TIRE_PARAMETERS: Final = 'esc/tire_parameters'
 YAW_MOMENT: Final = 'esc/yaw_moment_command'
@@ -20,6 +22,7 @@ STACK_TOPICS: Final = {
     CLOCK: 'rosgraph_msgs/msg/Clock',
     SENSORS: 'esc_interfaces/msg/SensorData',
     PLANT_TRUTH: 'esc_interfaces/msg/PlantTruth',
+    PLANT_POSE: 'geometry_msgs/msg/PoseStamped',
     VEHICLE_STATE: 'esc_interfaces/msg/VehicleState',
     TIRE_PARAMETERS: 'esc_interfaces/msg/TireParameters',
     YAW_MOMENT: 'esc_interfaces/msg/YawMomentCommand',

@@ -48,6 +48,7 @@ from rclpy.event_handler import PublisherEventCallbacks, SubscriptionEventCallba
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
+from geometry_msgs.msg import PoseStamped
 from std_srvs.srv import Trigger
 import yaml
 
@@ -61,7 +62,7 @@ from esc_plant_sim.offline import make_plant
 from esc_plant_sim.scenario import load_scenario
 from esc_plant_sim.sensors import CHANNELS, PROFILES, SensorNoise, noise_profile
 from esc_ros.bag_analysis import PLANT_DIAGNOSTICS
-from esc_ros.conversions import brakes_from_msg, sensor_message, step_stamp, truth_message
+from esc_ros.conversions import brakes_from_msg, pose_message, sensor_message, step_stamp, truth_message
 from esc_ros.esc_node import DIAGNOSTIC_EVERY, HEARTBEAT_S
 from esc_ros.ros_node import (
     OK,
@@ -153,6 +154,10 @@ class PlantSimNode(Node):
         self.wait_subscribers = declare(self, 'wait_for_subscribers', 1,
                                         'matched subscriptions needed on the sensor topic '
                                         'before the first step (the recorder counts)', 0, 100)
+        self.extra_readers = declare(self, 'extra_readers', 0,
+                                     'readers beyond the stack\'s on every plant topic (a viewer '
+                                     'such as foxglove_bridge), added to what the first step '
+                                     'waits for', 0, 100)
         self.wait_recorder = declare(self, 'wait_for_recorder', True,
                                      'wait for a matched subscription on every plant topic '
                                      '(clock, truth, diagnostics) before the first step')
@@ -225,6 +230,7 @@ class PlantSimNode(Node):
         self.clock_pub = self._publisher(Clock, topics.CLOCK, publisher_qos())
         self.sensor_pub = self._publisher(SensorData, topics.SENSORS, publisher_qos())
         self.truth_pub = self._publisher(PlantTruth, topics.PLANT_TRUTH, publisher_qos())
+        self.pose_pub = self._publisher(PoseStamped, topics.PLANT_POSE, publisher_qos())
         self.diag = Diagnostics(
             self, PLANT_DIAGNOSTICS, 'plant',
             PublisherEventCallbacks(matched=self._matched(topics.DIAGNOSTICS)))
@@ -348,7 +354,7 @@ class PlantSimNode(Node):
         # step -> the first brake command received for that step
         self._commands: dict[int, BrakeTargets] = {}
         self._commands_seen = False
-        self.published = {t: 0 for t in (topics.CLOCK, topics.SENSORS, topics.PLANT_TRUTH)}
+        self.published = {t: 0 for t in (topics.CLOCK, topics.SENSORS, topics.PLANT_TRUTH, topics.PLANT_POSE)}
         self.timeouts = 0
         self.deadline_misses = 0
         self.stale_fallbacks = 0
@@ -413,7 +419,8 @@ class PlantSimNode(Node):
             self._published_at[step] = time.time()
         self.clock_pub.publish(clock)
         self.truth_pub.publish(truth_message(truth, self.period_ns))
-        for topic in (topics.CLOCK, topics.PLANT_TRUTH):
+        self.pose_pub.publish(pose_message(truth, self.period_ns))
+        for topic in (topics.CLOCK, topics.PLANT_TRUTH, topics.PLANT_POSE):
             self.published[topic] += 1
         if step % DIAGNOSTIC_EVERY == 0:
             problems = self.timeouts + self.deadline_misses + self.rejected_commands
@@ -437,7 +444,8 @@ class PlantSimNode(Node):
         need_controller = self.mode == 'lockstep' and self.wait_controller
         need = {topics.SENSORS: self.wait_subscribers}
         if self.wait_recorder:
-            need.update({t: 1 for t in (topics.CLOCK, topics.PLANT_TRUTH, topics.DIAGNOSTICS)})
+            need.update({t: 1 for t in (topics.CLOCK, topics.PLANT_TRUTH, topics.PLANT_POSE, topics.DIAGNOSTICS)})
+        need = {t: n + self.extra_readers for t, n in need.items()}
         if need_controller:
             need[topics.BRAKE_COMMAND] = 1
         heartbeat = time.monotonic() + HEARTBEAT_S
@@ -470,7 +478,8 @@ class PlantSimNode(Node):
         deadline = time.monotonic() + ACK_DEADLINE_S
         unacknowledged = []
         for topic, pub in ((topics.CLOCK, self.clock_pub), (topics.SENSORS, self.sensor_pub),
-                           (topics.PLANT_TRUTH, self.truth_pub), (topics.DIAGNOSTICS, self.diag.pub)):
+                           (topics.PLANT_TRUTH, self.truth_pub), (topics.PLANT_POSE, self.pose_pub),
+                           (topics.DIAGNOSTICS, self.diag.pub)):
             remaining = max(0.0, deadline - time.monotonic())
             if not pub.wait_for_all_acked(Duration(nanoseconds=int(remaining * 1e9))):
                 unacknowledged.append(topic)

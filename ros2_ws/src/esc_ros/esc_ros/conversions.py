@@ -5,7 +5,10 @@ Imports message classes only (no rclpy), so bag tools and the offline bag writer
 same code as the nodes.
 """
 
+import math
+
 from builtin_interfaces.msg import Time
+from geometry_msgs.msg import PoseStamped
 import numpy as np
 
 from esc_common.signals import (
@@ -84,6 +87,20 @@ def truth_message(t: TruthSample, period_ns: int) -> PlantTruth:
     msg.step = int(t.step)
     for name in _TRUTH_FIELDS:
         setattr(msg, name, getattr(t, name))
+    return msg
+
+
+def pose_message(t: TruthSample, period_ns: int) -> PoseStamped:
+    """The car's true pose in 'map' (x, y of the C.G. on the ground plane, orientation
+    from heading psi and roll phi, ISO 8855: q = q_z(psi) q_x(phi)), stamped as the truth."""
+    msg = PoseStamped()
+    msg.header.stamp = step_stamp(int(t.step), period_ns)
+    msg.header.frame_id = 'map'
+    msg.pose.position.x, msg.pose.position.y = float(t.x), float(t.y)
+    cy, sy = math.cos(0.5 * t.yaw), math.sin(0.5 * t.yaw)
+    cr, sr = math.cos(0.5 * t.roll), math.sin(0.5 * t.roll)
+    q = msg.pose.orientation
+    q.w, q.x, q.y, q.z = cy * cr, cy * sr, sy * sr, sy * cr
     return msg
 
 

@@ -88,6 +88,10 @@ class EscNode(Node):
             f'subscribe to {driving} only once every publisher of this node has matched its '
             'readers in the stack (esc_common.topics.STACK_READERS: the consumers and the '
             'recorder; DDS matching, so no output of step 0 is lost to them); run_stack sets it')
+        self.extra_readers = declare(
+            self, 'extra_readers', 0,
+            'readers beyond the stack\'s on every output (a viewer such as foxglove_bridge) '
+            'that wait_for_readers also waits for', 0, 100)
         self._deferred: list[tuple] = []
         self._subscriptions_taken: list[tuple] = []      # (subscription, callback)
         self._said_missing = False
@@ -199,9 +203,9 @@ class EscNode(Node):
 
     def _readers_missing(self) -> dict[str, str]:
         outputs = {**self._pubs, topics.DIAGNOSTICS: self.diag.pub}
-        return {topic: f'{pub.get_subscription_count()}/{topics.STACK_READERS[topic]}'
-                for topic, pub in outputs.items()
-                if pub.get_subscription_count() < topics.STACK_READERS.get(topic, 0)}
+        need = {topic: topics.STACK_READERS.get(topic, 0) + self.extra_readers for topic in outputs}
+        return {topic: f'{pub.get_subscription_count()}/{need[topic]}'
+                for topic, pub in outputs.items() if pub.get_subscription_count() < need[topic]}
 
     def _subscribe_when_read(self) -> None:
         """Create the deferred driving subscription once every output has its readers;

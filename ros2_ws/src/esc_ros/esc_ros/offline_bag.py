@@ -9,12 +9,12 @@ from esc_common import topics
 from esc_common.signals import SensorSample, TruthSample
 from esc_ros.adapters import StepMessages
 from esc_ros.bag_io import BagWriter
-from esc_ros.conversions import sensor_message, step_stamp, truth_message
+from esc_ros.conversions import pose_message, sensor_message, step_stamp, truth_message
 
 if TYPE_CHECKING:        # the plant's offline run is the caller's (no package dependency)
     from esc_plant_sim.offline import Recording
 
-PLANT_TOPICS = (topics.CLOCK, topics.SENSORS, topics.PLANT_TRUTH)
+PLANT_TOPICS = (topics.CLOCK, topics.SENSORS, topics.PLANT_TRUTH, topics.PLANT_POSE)
 
 
 def write_recording(rec: 'Recording', path: str | Path, period: float = 0.02,
@@ -34,6 +34,7 @@ def write_recording(rec: 'Recording', path: str | Path, period: float = 0.02,
         bag.write(names[topics.CLOCK], serialize_message(Clock(clock=when)))
         bag.write(names[topics.SENSORS], serialize_message(sensor_message(sensor, period_ns)))
         bag.write(names[topics.PLANT_TRUTH], serialize_message(truth_message(truth, period_ns)))
+        bag.write(names[topics.PLANT_POSE], serialize_message(pose_message(truth, period_ns)))
         for topic, msg in (extra(k, when) if extra else ()):
             bag.write(names[topic], serialize_message(msg))
     bag.close()

@@ -1,0 +1,118 @@
+"""A Foxglove WebSocket client in a background thread (Python ``websockets``), as the
+bus test and the benchmark use it: it connects (retrying until the server is up), keeps
+what the server advertises, subscribes to every channel and stores each message frame.
+
+Behaviours a viewer can have: ``read=True`` reads everything; ``read=False`` subscribes
+and then never reads (the socket backs up: the server must drop, not wait);
+``leave_after_s`` closes the connection that long after the first message.
+
+Frames (Foxglove WebSocket protocol, subprotocol ``foxglove.sdk.v1``): JSON text for
+control (``serverInfo``, ``advertise``, ...), binary for data: opcode 1 = message data
+(u32 subscription id, u64 log time ns, payload), opcode 2 = time (u64 ns), little endian.
+"""
+import asyncio
+from dataclasses import dataclass, field
+import json
+import struct
+import threading
+import time
+
+import websockets
+
+SUBPROTOCOL = 'foxglove.sdk.v1'
+MESSAGE_DATA = 1
+TIME = 2
+
+
+@dataclass
+class Received:
+    """What one client got: channels by id (as advertised), message frames as
+    (topic, log time ns, payload), the server times, the server's info."""
+    server_info: dict = field(default_factory=dict)
+    channels: dict[int, dict] = field(default_factory=dict)
+    messages: list[tuple[str, int, bytes]] = field(default_factory=list)
+    times: list[int] = field(default_factory=list)
+    error: str = ''
+
+    def by_topic(self) -> dict[str, list[tuple[int, bytes]]]:
+        out: dict[str, list[tuple[int, bytes]]] = {}
+        for topic, stamp, payload in self.messages:
+            out.setdefault(topic, []).append((stamp, payload))
+        return out
+
+
+class FoxgloveClient:
+    """``with FoxgloveClient(port) as client: ...; client.received``."""
+
+    def __init__(self, port: int, read: bool = True, leave_after_s: float | None = None,
+                 connect_timeout_s: float = 30.0) -> None:
+        self.url = f'ws://127.0.0.1:{port}'
+        self.read = read
+        self.leave_after_s = leave_after_s
+        self.connect_timeout_s = connect_timeout_s
+        self.received = Received()
+        self.subscribed = threading.Event()       # set once a subscribe op went out
+        self._stop = threading.Event()
+        self._thread = threading.Thread(target=lambda: asyncio.run(self._main()), daemon=True)
+
+    def __enter__(self) -> 'FoxgloveClient':
+        self._thread.start()
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+    def close(self) -> None:
+        self._stop.set()
+        self._thread.join(timeout=10.0)
+
+    async def _main(self) -> None:
+        deadline = time.monotonic() + self.connect_timeout_s
+        while not self._stop.is_set():
+            try:
+                async with websockets.connect(self.url, subprotocols=[SUBPROTOCOL],
+                                              max_size=None) as ws:
+                    await self._session(ws)
+                return
+            except OSError as err:
+                if time.monotonic() > deadline:
+                    self.received.error = f'no server at {self.url}: {err}'
+                    return
+                await asyncio.sleep(0.05)
+
+    async def _session(self, ws) -> None:
+        first_message = None
+        next_id = 1
+        while not self._stop.is_set():
+            if first_message and self.leave_after_s is not None \
+                    and time.monotonic() - first_message > self.leave_after_s:
+                return                             # the connection closes here
+            if not self.read and self.subscribed.is_set():
+                await asyncio.sleep(0.05)          # never read again: the socket backs up
+                continue
+            try:
+                frame = await asyncio.wait_for(ws.recv(), 0.1)
+            except TimeoutError:
+                continue
+            except websockets.ConnectionClosed:
+                return
+            if isinstance(frame, str):
+                op = json.loads(frame)
+                if op['op'] == 'serverInfo':
+                    self.received.server_info = op
+                elif op['op'] == 'advertise':
+                    subscriptions = []
+                    for channel in op['channels']:
+                        self.received.channels[next_id] = channel
+                        subscriptions.append({'id': next_id, 'channelId': channel['id']})
+                        next_id += 1
+                    await ws.send(json.dumps({'op': 'subscribe', 'subscriptions': subscriptions}))
+                    self.subscribed.set()
+                continue
+            if frame[0] == MESSAGE_DATA:
+                subscription, log_time = struct.unpack_from('<IQ', frame, 1)
+                self.received.messages.append(
+                    (self.received.channels[subscription]['topic'], log_time, bytes(frame[13:])))
+                first_message = first_message or time.monotonic()
+            elif frame[0] == TIME:
+                self.received.times.append(struct.unpack_from('<Q', frame, 1)[0])

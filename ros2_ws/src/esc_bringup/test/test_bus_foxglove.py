@@ -1,0 +1,163 @@
+"""The Foxglove bridge on the bus: a WebSocket client (Python websockets, the Foxglove
+protocol's subprotocol) sees every stack topic advertised with its installed ros2msg
+schema, and what it receives, decoded with that schema alone, is the run's bag message
+for message; namespaces keep two cars apart, topics that appear later are served,
+clients reconnect; run_stack --foxglove runs the stack with it, nothing lost."""
+import threading
+import time
+
+from mcap.records import Schema
+from mcap_ros2.decoder import DecoderFactory
+import pytest
+
+from esc_bringup.bus_testing import InProcessNode, free_port, isolated_domain, start_node, wait_until
+from esc_bringup.foxglove_client import FoxgloveClient
+from esc_bringup.process_supervisor import ProcessSupervisor
+from esc_bringup.run_stack import run_once
+from esc_bringup.stack_processes import ESC_NODES, executable, node_env, params_file, ros_args
+from esc_common import topics
+from esc_ros.bag_io import counts_and_messages
+from esc_ros.msg_definitions import ros2msg_schema
+
+pytestmark = pytest.mark.bus
+STACK = {topics.absolute(t): type_name for t, type_name in topics.STACK_TOPICS.items()}
+#: the bridge started by the test is one more reader of every topic
+VIEWER = {name: {'extra_readers': 1} for _, name, _ in ESC_NODES} | {'plant_sim': {'extra_readers': 1}}
+
+
+def as_data(msg):
+    """A decoded message as plain data (fields of records, lists, numbers, strings)."""
+    if hasattr(msg, '__slots__') or hasattr(msg, '__dict__'):
+        names = getattr(msg, '__slots__', None) or vars(msg)
+        return {n: as_data(getattr(msg, n)) for n in names}
+    if isinstance(msg, (list, tuple)):
+        return [as_data(v) for v in msg]
+    return msg
+
+
+def decoder(channel: dict):
+    schema = Schema(id=channel['id'], name=channel['schemaName'], encoding=channel['schemaEncoding'],
+                    data=channel['schema'].encode())
+    return DecoderFactory().decoder_for(channel['encoding'], schema)
+
+
+def raw_bag(bag) -> dict[str, list[tuple[int, bytes]]]:
+    from mcap.reader import make_reader
+    out: dict[str, list[tuple[int, bytes]]] = {}
+    with next(bag.glob('*.mcap')).open('rb') as stream:
+        for _, channel, message in make_reader(stream).iter_messages():
+            out.setdefault(channel.topic, []).append((message.log_time, message.data))
+    return out
+
+
+def test_a_viewer_receives_the_bag_message_for_message(tmp_path):
+    port = free_port()
+    bag = tmp_path / 'bag'
+    with isolated_domain() as domain, ProcessSupervisor(tmp_path / 'logs') as sup:
+        start_node(sup, 'esc_ros', 'foxglove_bridge', domain,
+                   {'port': port, 'use_sim_time': True, 'depth': 1000, 'message_backlog': 100000},
+                   'foxglove_bridge.yaml')
+        with FoxgloveClient(port) as client:
+            assert client.subscribed.wait(30), client.received.error or 'nothing advertised'
+            code, summary = run_once('paper_high_mu_turn_brake', 'proposed', 'lockstep', bag,
+                                     domain, {}, extra=VIEWER)
+            assert code == 0 and summary['lost_messages'] == {}
+            recorded = raw_bag(bag)
+            wanted = sum(len(v) for v in recorded.values())
+            wait_until(lambda: len(client.received.messages) >= wanted, 20)
+        bridge_code = sup.stop('foxglove_bridge')
+    got = client.received
+    assert 'time' in got.server_info['capabilities']
+    channels = {c['topic']: c for c in got.channels.values()}
+    assert set(channels) == set(STACK)
+    for topic, channel in channels.items():
+        assert (channel['schemaName'], channel['schemaEncoding'], channel['encoding']) == \
+            (STACK[topic], 'ros2msg', 'cdr'), topic
+        assert channel['schema'] == ros2msg_schema(STACK[topic]), topic
+    _, decoded_bag = counts_and_messages(bag, list(STACK))
+    in_bag: dict[tuple[str, int], list] = {}
+    for topic, stamp, msg in decoded_bag:
+        in_bag.setdefault((topic, stamp), []).append(as_data(msg))
+    by_stamp = {(t, s): [d for s2, d in v if s2 == s] for t, v in recorded.items() for s, _ in v}
+    received = got.by_topic()
+    for topic, frames in received.items():
+        decode = decoder(channels[topic])
+        for stamp, payload in frames:
+            assert payload in by_stamp[topic, stamp], (topic, stamp)        # the bytes as recorded
+            assert as_data(decode(payload)) in in_bag[topic, stamp], (topic, stamp)
+    counts = {t: len(frames) for t, frames in received.items()}
+    assert counts == {t: len(v) for t, v in recorded.items()}, counts
+    assert got.times and got.times[-1] == recorded[topics.CLOCK][-1][0]     # time follows /clock
+    assert bridge_code == 0
+
+
+def test_namespaces_late_topics_and_reconnects(tmp_path):
+    """Two bridges in /car1 and /car2; only car 1 publishes. A client of car 1 reads,
+    leaves, a second one connects and reads; a topic that appears later is advertised
+    and served; car 2's client sees car 2's names and nothing of car 1; a bridge on a
+    port in use says so in one line."""
+    from std_msgs.msg import String
+
+    from esc_interfaces.msg import SensorData
+    from esc_ros.ros_node import publisher_qos
+    ports = free_port(), free_port()
+    wanted = ['esc/sensors', 'late/note']
+    with isolated_domain() as domain, ProcessSupervisor(tmp_path / 'logs') as sup, \
+            InProcessNode('car1_plant', domain) as car:
+        for port, ns in zip(ports, ('/car1', '/car2'), strict=True):
+            sup.start(f'bridge{ns[-1]}', [executable('esc_ros', 'foxglove_bridge'),
+                                          *ros_args({'port': port, 'topics': wanted,
+                                                     'discovery_period_s': 0.2},
+                                                    params_file('esc_ros', 'foxglove_bridge.yaml')),
+                                          '-r', f'__ns:={ns}'], node_env(domain))
+        sensors = car.node.create_publisher(SensorData, '/car1/esc/sensors', publisher_qos())
+        stop = threading.Event()
+
+        def drive() -> None:
+            step = 0
+            while not stop.is_set():
+                sensors.publish(SensorData(step=step, version=SensorData.VERSION))
+                step += 1
+                time.sleep(0.02)
+        driver = threading.Thread(target=drive)
+        driver.start()
+        try:
+            with FoxgloveClient(ports[0], leave_after_s=0.5) as first:
+                assert wait_until(lambda: len(first.received.messages) >= 10, 30), first.received.error
+            with FoxgloveClient(ports[0]) as again, FoxgloveClient(ports[1]) as other:
+                assert wait_until(lambda: len(again.received.messages) >= 10, 30), again.received.error
+                note = car.node.create_publisher(String, '/car1/late/note', publisher_qos())
+                assert wait_until(lambda: any(c['topic'] == '/car1/late/note'
+                                              for c in again.received.channels.values()), 30)
+                assert wait_until(lambda: (note.publish(String(data='hello')) or
+                                           any(t == '/car1/late/note' for t, _, _ in again.received.messages)),
+                                  30)
+                assert other.subscribed.wait(30)
+            busy = sup.start('busy', [executable('esc_ros', 'foxglove_bridge'),
+                                      *ros_args({'port': ports[0]})], node_env(domain), required=False)
+            busy.process.wait(timeout=60)
+            busy_log = (tmp_path / 'logs' / 'busy.log').read_text()
+        finally:
+            stop.set()
+            driver.join()
+    assert {c['topic'] for c in again.received.channels.values()} == {'/car1/esc/sensors', '/car1/late/note'}
+    late = next(c for c in again.received.channels.values() if c['topic'] == '/car1/late/note')
+    assert late['schemaName'] == 'std_msgs/msg/String'
+    assert decoder(late)(next(p for t, _, p in again.received.messages if t == '/car1/late/note')).data == 'hello'
+    steps = [decoder(next(iter(first.received.channels.values())))(p).step
+             for _, _, p in first.received.messages]
+    assert steps == sorted(steps) and len(steps) >= 10
+    assert {c['topic'] for c in other.received.channels.values()} == {'/car2/esc/sensors'}
+    assert other.received.messages == []
+    assert busy.process.returncode == 2, busy_log
+    lines = [line for line in busy_log.splitlines() if 'error' in line]
+    assert len(lines) == 1 and f'port: {ports[0]}' in lines[0] and 'Traceback' not in busy_log, busy_log
+
+
+def test_run_stack_with_foxglove_loses_nothing(tmp_path):
+    port = free_port()
+    with isolated_domain() as domain:
+        code, summary = run_once('moderate_lane_change', 'proposed', 'lockstep', tmp_path / 'bag',
+                                 domain, {}, foxglove_port=port)
+    assert code == 0 and summary['lost_messages'] == {} and summary['lockstep_timeouts'] == 0
+    assert summary['exit_codes']['foxglove_bridge'] == 0

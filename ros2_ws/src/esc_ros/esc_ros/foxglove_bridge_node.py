@@ -1,0 +1,160 @@
+"""foxglove_bridge: serves the stack's topics live to Foxglove (or Lichtblick) over the
+Foxglove WebSocket protocol, with Foxglove's own Python SDK (``foxglove-sdk``).
+
+    ros2 run esc_ros foxglove_bridge                       # ws://127.0.0.1:8765
+    ros2 run esc_ros foxglove_bridge --ros-args -r __ns:=/car1 -p port:=8766
+
+Each topic is a channel with its ``ros2msg`` schema (the installed .msg definition with
+every type it uses) and the CDR bytes exactly as received (raw subscriptions, nothing is
+decoded or re-encoded). A message goes out at its header stamp (sim time); the server's
+time follows ``/clock``, so Foxglove's timeline is the simulation's.
+
+Off the stack's critical path by construction: the subscriptions are best-effort (a
+reliable writer never waits for this node, neither in a step nor in the plant's
+end-of-run wait for acknowledgements), keep-last ``depth``, optionally decimated; the
+process lowers its own CPU priority (``niceness``); each client has its own bounded
+queue in the SDK (``message_backlog``, the oldest message is dropped when it is full), so
+a slow client loses messages and a vanished one is just gone: neither holds the bus.
+Clients may connect, leave and come back at any time.
+
+Topic names are relative, so a namespace (``-r __ns:=/car1``) or remap moves the bridge
+with its car; a topic outside the stack is looked up on the graph every
+``discovery_period_s`` until it appears. Parameters and services are not offered to the
+client (Foxglove's Parameters / Services panels stay empty); set them on the nodes.
+"""
+import os
+import time
+
+import foxglove
+from foxglove.websocket import Capability
+from rclpy.clock import Clock, ClockType
+from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+
+from esc_common import topics
+from esc_ros.bridge_topics import BridgeTopic
+from esc_ros.ros_node import StopFlag, declare, message_class, run_node
+
+
+class ClientLog:
+    """Says in the node's log when a client starts and stops reading (SDK threads)."""
+
+    def __init__(self, logger) -> None:
+        self.logger = logger
+        self.reading: dict[int, int] = {}      # client id -> channels subscribed
+
+    def on_subscribe(self, client, channel) -> None:
+        self.reading[client.id] = self.reading.get(client.id, 0) + 1
+        if self.reading[client.id] == 1:
+            self.logger.info(f'client {client.id} reading (first channel {channel.topic})')
+
+    def on_unsubscribe(self, client, channel) -> None:
+        self.reading[client.id] = self.reading.get(client.id, 1) - 1
+        if self.reading[client.id] <= 0:
+            self.reading.pop(client.id, None)
+            self.logger.info(f'client {client.id} stopped reading')
+
+
+class FoxgloveBridgeNode(Node):
+    def __init__(self, stop: StopFlag) -> None:
+        super().__init__('foxglove_bridge')
+        port = declare(self, 'port', 8765, 'WebSocket port (0: any free port, said in the log)',
+                       0, 65535)
+        address = declare(self, 'address', '127.0.0.1',
+                          'address to listen on (0.0.0.0: every interface)')
+        wanted = declare(self, 'topics', list(topics.STACK_TOPICS),
+                         'topics to serve (relative names resolve in the namespace); a topic '
+                         'outside the stack is served once it appears on the graph')
+        self.every = declare(self, 'decimation', 1,
+                             'serve the first and then every n-th message of each topic', 1, 1000)
+        self.depth = declare(self, 'depth', 10, 'reader queue per topic (best effort, keep last)',
+                             1, 1000)
+        backlog = declare(self, 'message_backlog', 1024,
+                          'messages buffered per client; beyond it the oldest is dropped',
+                          16, 1_000_000)
+        discovery_s = declare(self, 'discovery_period_s', 1.0,
+                              'wall s between graph look-ups for wanted topics not there yet',
+                              0.1, 60.0)
+        niceness = declare(self, 'niceness', 10,
+                           'CPU niceness this process raises itself to (0: leave it)', 0, 19)
+        if niceness > os.getpriority(os.PRIO_PROCESS, 0):
+            os.setpriority(os.PRIO_PROCESS, 0, niceness)
+        self.qos = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=self.depth,
+                              reliability=ReliabilityPolicy.BEST_EFFORT,
+                              durability=DurabilityPolicy.VOLATILE)
+        self.fox_context = foxglove.Context()
+        try:
+            self.server = foxglove.start_server(
+                name=f'esc_stack {self.get_namespace()}', host=address, port=port,
+                capabilities=[Capability.Time], supported_encodings=['cdr'],
+                server_listener=ClientLog(self.get_logger()), context=self.fox_context,
+                message_backlog_size=backlog)
+        except RuntimeError as err:            # the SDK's FoxgloveError: bind failed
+            raise ValueError(f'port: {port} on {address}: {str(err).split(": ", 1)[-1]}; '
+                             'give a free port (-p port:=8766) or stop what holds it') from None
+        self.clock_topic = self.resolve_topic_name(topics.CLOCK)
+        self.served: dict[str, BridgeTopic] = {}
+        self.channels: list[foxglove.Channel] = []
+        self.pending = {self.resolve_topic_name(t): topics.STACK_TOPICS.get(t) for t in wanted}
+        self._serve_known()
+        self._looking = self.create_timer(discovery_s, self._discover,
+                                          clock=Clock(clock_type=ClockType.STEADY_TIME))
+        if not self.pending:
+            self._looking.cancel()
+        self.get_logger().info(
+            f'serving {len(self.served)} topics on ws://{address}:{self.server.port}'
+            + (f', waiting for {sorted(self.pending)}' if self.pending else ''))
+
+    def _serve_known(self) -> None:
+        for name, type_name in list(self.pending.items()):
+            if type_name:
+                self._serve(name, type_name)
+
+    def _discover(self) -> None:
+        """Serve the wanted topics that have appeared on the graph since the last look."""
+        for name, types in self.get_topic_names_and_types():
+            if name in self.pending and types:
+                self.pending[name] = types[0]
+        self._serve_known()
+        if not self.pending:
+            self._looking.cancel()
+
+    def _serve(self, name: str, type_name: str) -> None:
+        served = BridgeTopic(name, type_name, self.every)
+        channel = foxglove.Channel(
+            name, message_encoding='cdr', context=self.fox_context,
+            schema=foxglove.Schema(name=served.type_name, encoding='ros2msg',
+                                   data=served.schema.encode()))
+        is_clock = name == self.clock_topic
+        now_ns = self._now_ns
+
+        def on_message(data: bytes) -> None:
+            when = served.take(data, now_ns)
+            if when is not None:
+                channel.log(data, log_time=when)
+                if is_clock:
+                    self.server.broadcast_time(when)
+        self.create_subscription(message_class(served.type_name), name, on_message, self.qos,
+                                 raw=True)
+        self.served[name] = served
+        self.channels.append(channel)
+        del self.pending[name]
+
+    def _now_ns(self) -> int:
+        return self.get_clock().now().nanoseconds or time.time_ns()
+
+    def finish(self, _executor) -> None:
+        """Close every channel and the server; say what went out."""
+        counts = {name: f'{t.sent}/{t.received}' for name, t in self.served.items()}
+        for channel in self.channels:
+            channel.close()
+        self.server.stop()
+        self.get_logger().info(f'stopped; messages served/received per topic: {counts}')
+
+
+def main(args=None) -> int:
+    return run_node(FoxgloveBridgeNode, args)
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())
