@@ -42,7 +42,7 @@ PYTHON_KEYS = {
 }
 # ROS 2 Jazzy packages imported by their own name (rosdep resolves them from the distro).
 ROS_PACKAGES = {'ament_index_python', 'builtin_interfaces', 'diagnostic_msgs', 'domain_coordinator',
-                'geometry_msgs', 'rcl_interfaces', 'rclpy', 'rosgraph_msgs', 'std_srvs'}
+                'geometry_msgs', 'rcl_interfaces', 'rclpy', 'rosgraph_msgs', 'std_msgs', 'std_srvs'}
 
 ROS_ONLY = {'rclpy', 'rosbags', 'mcap', 'mcap_ros2', 'esc_interfaces'}
 GLUE_PACKAGE = 'esc_ros'
@@ -64,6 +64,7 @@ ROS_FILES = {
     'esc_bringup/test/test_cli_errors.py',
     'esc_bringup/test/test_message_version.py',
     'esc_bringup/test/test_bus_series.py',
+    'esc_bringup/test/test_bus_foxglove.py',
     'esc_plant_sim/test/test_plant_node.py',
 }
 

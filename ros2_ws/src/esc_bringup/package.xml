@@ -11,6 +11,7 @@
   <exec_depend>esc_interfaces</exec_depend>
   <exec_depend>diagnostic_msgs</exec_depend>
   <exec_depend>rosgraph_msgs</exec_depend>
+  <exec_depend>geometry_msgs</exec_depend>
   <exec_depend>ament_index_python</exec_depend>
   <exec_depend>domain_coordinator</exec_depend>
   <exec_depend>esc_common</exec_depend>
@@ -22,12 +23,15 @@
   <exec_depend>esc_coordinator</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
+  <exec_depend>python3-websockets</exec_depend>
   <test_depend>python3-pytest</test_depend>
   <test_depend>diagnostic_msgs</test_depend>
   <test_depend>rosgraph_msgs</test_depend>
   <test_depend>esc_interfaces</test_depend>
   <test_depend>python3-mcap-pip</test_depend>
   <test_depend>python3-rosbags-pip</test_depend>
+  <test_depend>python3-mcap-ros2-support-pip</test_depend>
+  <test_depend>std_msgs</test_depend>
 
   <export>
     <build_type>ament_python</build_type>

@@ -3,7 +3,7 @@
 <package format="3">
   <name>esc_ros</name>
   <version>0.2.0</version>
-  <description>ROS glue of the ESC stack: every message conversion (both directions), the node base and its command line, bag I/O, the recorder, replay, bag recovery and bag analysis. The only package (with the node files) that imports rclpy, rosbags, mcap or esc_interfaces.</description>
+  <description>ROS glue of the ESC stack: every message conversion (both directions), the node base and its command line, bag I/O, the recorder, replay, bag recovery and bag analysis, the Foxglove bridge, its layout and the layout's rendering from a bag. The only package (with the node files) that imports rclpy, rosbags, mcap or esc_interfaces.</description>
   <maintainer email="esc-stack@example.org">ESC stack maintainers</maintainer>
   <license>Apache-2.0</license>
 
@@ -25,7 +25,7 @@
   <exec_depend>python3-foxglove-sdk-pip</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
   <test_depend>python3-pytest</test_depend>
-  <test_depend>python3-websockets</test_depend>
+  <test_depend>std_msgs</test_depend>
 
   <export>
     <build_type>ament_python</build_type>

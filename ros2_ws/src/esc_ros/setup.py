@@ -18,7 +18,8 @@ setup(
     zip_safe=True,
     maintainer='ESC stack maintainers',
     maintainer_email='esc-stack@example.org',
-    description='ROS glue of the ESC stack: message conversions, node base, bags, recorder, replay, Foxglove bridge.',
+    description=('ROS glue of the ESC stack: message conversions, node base, bags, recorder, '
+                 'replay, Foxglove bridge.'),
     license='Apache-2.0',
     extras_require={'test': ['pytest']},
     entry_points={'console_scripts': [

@@ -4,7 +4,8 @@ what the server advertises, subscribes to every channel and stores each message 
 
 Behaviours a viewer can have: ``read=True`` reads everything; ``read=False`` subscribes
 and then never reads (the socket backs up: the server must drop, not wait);
-``leave_after_s`` closes the connection that long after the first message.
+``leave_after_s`` closes the connection that long after the first message;
+``niceness`` lowers the client thread's CPU priority (Linux: per thread).
 
 Frames (Foxglove WebSocket protocol, subprotocol ``foxglove.sdk.v1``): JSON text for
 control (``serverInfo``, ``advertise``, ...), binary for data: opcode 1 = message data
@@ -13,6 +14,7 @@ control (``serverInfo``, ``advertise``, ...), binary for data: opcode 1 = messag
 import asyncio
 from dataclasses import dataclass, field
 import json
+import os
 import struct
 import threading
 import time
@@ -45,7 +47,7 @@ class FoxgloveClient:
     """``with FoxgloveClient(port) as client: ...; client.received``."""
 
     def __init__(self, port: int, read: bool = True, leave_after_s: float | None = None,
-                 connect_timeout_s: float = 30.0) -> None:
+                 connect_timeout_s: float = 30.0, niceness: int = 0) -> None:
         self.url = f'ws://127.0.0.1:{port}'
         self.read = read
         self.leave_after_s = leave_after_s
@@ -53,7 +55,9 @@ class FoxgloveClient:
         self.received = Received()
         self.subscribed = threading.Event()       # set once a subscribe op went out
         self._stop = threading.Event()
-        self._thread = threading.Thread(target=lambda: asyncio.run(self._main()), daemon=True)
+        self.niceness = niceness
+        self._next_id = 0                          # subscription ids, over reconnects
+        self._thread = threading.Thread(target=self._run, daemon=True)
 
     def __enter__(self) -> 'FoxgloveClient':
         self._thread.start()
@@ -65,6 +69,11 @@ class FoxgloveClient:
     def close(self) -> None:
         self._stop.set()
         self._thread.join(timeout=10.0)
+
+    def _run(self) -> None:
+        if self.niceness:
+            os.setpriority(os.PRIO_PROCESS, threading.get_native_id(), self.niceness)
+        asyncio.run(self._main())
 
     async def _main(self) -> None:
         deadline = time.monotonic() + self.connect_timeout_s
@@ -81,38 +90,49 @@ class FoxgloveClient:
                 await asyncio.sleep(0.05)
 
     async def _session(self, ws) -> None:
-        first_message = None
-        next_id = 1
+        """Read frames until the client is closed (or leaves); ``read=False`` stops reading
+        once subscribed, so the socket backs up."""
+        self._first_message: float | None = None
+        watcher = asyncio.create_task(self._watch(ws))
+        try:
+            async for frame in ws:
+                if isinstance(frame, str):
+                    await self._control(ws, json.loads(frame))
+                    if not self.read and self.subscribed.is_set():
+                        while not self._stop.is_set():
+                            await asyncio.sleep(0.05)
+                        return
+                elif frame[0] == MESSAGE_DATA:
+                    subscription, log_time = struct.unpack_from('<IQ', frame, 1)
+                    self.received.messages.append(
+                        (self.received.channels[subscription]['topic'], log_time, bytes(frame[13:])))
+                    if self._first_message is None:
+                        self._first_message = time.monotonic()
+                elif frame[0] == TIME:
+                    self.received.times.append(struct.unpack_from('<Q', frame, 1)[0])
+        except websockets.ConnectionClosed:
+            return
+        finally:
+            watcher.cancel()
+
+    async def _watch(self, ws) -> None:
+        """Close the connection when the client is closed, or ``leave_after_s`` after the
+        first message."""
         while not self._stop.is_set():
-            if first_message and self.leave_after_s is not None \
-                    and time.monotonic() - first_message > self.leave_after_s:
-                return                             # the connection closes here
-            if not self.read and self.subscribed.is_set():
-                await asyncio.sleep(0.05)          # never read again: the socket backs up
-                continue
-            try:
-                frame = await asyncio.wait_for(ws.recv(), 0.1)
-            except TimeoutError:
-                continue
-            except websockets.ConnectionClosed:
-                return
-            if isinstance(frame, str):
-                op = json.loads(frame)
-                if op['op'] == 'serverInfo':
-                    self.received.server_info = op
-                elif op['op'] == 'advertise':
-                    subscriptions = []
-                    for channel in op['channels']:
-                        self.received.channels[next_id] = channel
-                        subscriptions.append({'id': next_id, 'channelId': channel['id']})
-                        next_id += 1
-                    await ws.send(json.dumps({'op': 'subscribe', 'subscriptions': subscriptions}))
-                    self.subscribed.set()
-                continue
-            if frame[0] == MESSAGE_DATA:
-                subscription, log_time = struct.unpack_from('<IQ', frame, 1)
-                self.received.messages.append(
-                    (self.received.channels[subscription]['topic'], log_time, bytes(frame[13:])))
-                first_message = first_message or time.monotonic()
-            elif frame[0] == TIME:
-                self.received.times.append(struct.unpack_from('<Q', frame, 1)[0])
+            if self._first_message is not None and self.leave_after_s is not None \
+                    and time.monotonic() - self._first_message > self.leave_after_s:
+                break
+            await asyncio.sleep(0.02)
+        await ws.close()
+
+    async def _control(self, ws, op: dict) -> None:
+        if op['op'] == 'serverInfo':
+            self.received.server_info = op
+        elif op['op'] == 'advertise':
+            subscriptions = []
+            for channel in op['channels']:
+                self._next_id += 1
+                self.received.channels[self._next_id] = channel
+                subscriptions.append({'id': self._next_id, 'channelId': channel['id']})
+            await ws.send(json.dumps({'op': 'subscribe', 'subscriptions': subscriptions}))
+            self.subscribed.set()

@@ -21,6 +21,7 @@ import sys
 import time
 
 from diagnostic_msgs.msg import DiagnosticArray
+from geometry_msgs.msg import PoseStamped
 import numpy as np
 import rclpy
 from rclpy.node import Node
@@ -99,6 +100,8 @@ class FloorPlant(Node):
         self.sensor_pub = self.create_publisher(SensorData, topics.SENSORS, qos)
         self.clock_pub = self.create_publisher(Clock, topics.CLOCK, qos)
         self.truth_pub = self.create_publisher(PlantTruth, topics.PLANT_TRUTH, qos)
+        self.pose_pub = self.create_publisher(PoseStamped, topics.PLANT_POSE, qos)
+        self.pose = PoseStamped()
         self.create_publisher(DiagnosticArray, topics.DIAGNOSTICS, qos)
         self.sensors, self.truth, self.clock = prebuilt(topics.SENSORS), prebuilt(topics.PLANT_TRUTH), Clock()
         self.arrived: dict[int, float] = {}
@@ -129,11 +132,13 @@ class FloorPlant(Node):
         started = time.perf_counter()
         for k in range(steps):
             self.sensors.step = self.truth.step = k
-            self.sensors.header.stamp = self.truth.header.stamp = self.clock.clock = step_stamp(k, PERIOD_NS)
+            self.sensors.header.stamp = self.truth.header.stamp = self.clock.clock = \
+                self.pose.header.stamp = step_stamp(k, PERIOD_NS)
             published[k] = time.perf_counter()
             self.sensor_pub.publish(self.sensors)
             self.clock_pub.publish(self.clock)
             self.truth_pub.publish(self.truth)
+            self.pose_pub.publish(self.pose)
             wait_until = time.monotonic() + timeout
             while k not in self.arrived and time.monotonic() < wait_until:
                 executor.spin_once(timeout_sec=max(0.0, wait_until - time.monotonic()))

@@ -13,8 +13,8 @@ from esc_bringup.process_supervisor import ProcessSupervisor
 from esc_plant_sim.scenario import load_scenario
 
 #: CPU niceness of the processes off the sensor -> brake critical path (the identifier's
-#: result is only used one step later; the recorder only stores)
-BACKGROUND_NICENESS = {'recorder': 10, 'tire_identifier': 5}
+#: result is only used one step later; the recorder only stores, the bridge only shows)
+BACKGROUND_NICENESS = {'recorder': 10, 'tire_identifier': 5, 'foxglove_bridge': 10}
 #: lockstep: the ESC nodes' input_timeout_s. The plant waits for every step's command
 #: (command_timeout_s, 1 s), so a slow input (a loaded machine, a niced identifier) must
 #: not turn into a wall-clock-dependent fallback; half the plant's timeout still gives
@@ -89,12 +89,12 @@ def start_stack(sup: ProcessSupervisor, domain: int, variant: str, bag: Path,
                                      params_file('esc_ros', 'recorder.yaml'))], env,
               niceness=niceness.get('recorder', 0))
     if foxglove_port is not None:
-        node_params['foxglove_bridge'] = {'port': foxglove_port, 'use_sim_time': True, **STRICT,
+        node_params['foxglove_bridge'] = {'port': foxglove_port, **STRICT,
                                           **extra.get('foxglove_bridge', {})}
         sup.start('foxglove_bridge', [executable('esc_ros', 'foxglove_bridge'),
                                       *ros_args(node_params['foxglove_bridge'],
                                                 params_file('esc_ros', 'foxglove_bridge.yaml'))],
-                  env)
+                  env, niceness=niceness.get('foxglove_bridge', 0))
     if variant == 'none':
         return node_params
     for package, name, config in ESC_NODES:

@@ -3,6 +3,8 @@ protocol's subprotocol) sees every stack topic advertised with its installed ros
 schema, and what it receives, decoded with that schema alone, is the run's bag message
 for message; namespaces keep two cars apart, topics that appear later are served,
 clients reconnect; run_stack --foxglove runs the stack with it, nothing lost."""
+from pathlib import Path
+import subprocess
 import threading
 import time
 
@@ -16,23 +18,14 @@ from esc_bringup.process_supervisor import ProcessSupervisor
 from esc_bringup.run_stack import run_once
 from esc_bringup.stack_processes import ESC_NODES, executable, node_env, params_file, ros_args
 from esc_common import topics
-from esc_ros.bag_io import counts_and_messages
+from esc_ros.bag_io import counts_and_messages, plain
 from esc_ros.msg_definitions import ros2msg_schema
 
 pytestmark = pytest.mark.bus
+ROOT = Path(__file__).resolve().parents[4]
 STACK = {topics.absolute(t): type_name for t, type_name in topics.STACK_TOPICS.items()}
 #: the bridge started by the test is one more reader of every topic
 VIEWER = {name: {'extra_readers': 1} for _, name, _ in ESC_NODES} | {'plant_sim': {'extra_readers': 1}}
-
-
-def as_data(msg):
-    """A decoded message as plain data (fields of records, lists, numbers, strings)."""
-    if hasattr(msg, '__slots__') or hasattr(msg, '__dict__'):
-        names = getattr(msg, '__slots__', None) or vars(msg)
-        return {n: as_data(getattr(msg, n)) for n in names}
-    if isinstance(msg, (list, tuple)):
-        return [as_data(v) for v in msg]
-    return msg
 
 
 def decoder(channel: dict):
@@ -55,7 +48,7 @@ def test_a_viewer_receives_the_bag_message_for_message(tmp_path):
     bag = tmp_path / 'bag'
     with isolated_domain() as domain, ProcessSupervisor(tmp_path / 'logs') as sup:
         start_node(sup, 'esc_ros', 'foxglove_bridge', domain,
-                   {'port': port, 'use_sim_time': True, 'depth': 1000, 'message_backlog': 100000},
+                   {'port': port, 'depth': 1000, 'message_backlog': 100000},
                    'foxglove_bridge.yaml')
         with FoxgloveClient(port) as client:
             assert client.subscribed.wait(30), client.received.error or 'nothing advertised'
@@ -77,14 +70,14 @@ def test_a_viewer_receives_the_bag_message_for_message(tmp_path):
     _, decoded_bag = counts_and_messages(bag, list(STACK))
     in_bag: dict[tuple[str, int], list] = {}
     for topic, stamp, msg in decoded_bag:
-        in_bag.setdefault((topic, stamp), []).append(as_data(msg))
+        in_bag.setdefault((topic, stamp), []).append(plain(msg))
     by_stamp = {(t, s): [d for s2, d in v if s2 == s] for t, v in recorded.items() for s, _ in v}
     received = got.by_topic()
     for topic, frames in received.items():
         decode = decoder(channels[topic])
         for stamp, payload in frames:
             assert payload in by_stamp[topic, stamp], (topic, stamp)        # the bytes as recorded
-            assert as_data(decode(payload)) in in_bag[topic, stamp], (topic, stamp)
+            assert plain(decode(payload)) in in_bag[topic, stamp], (topic, stamp)
     counts = {t: len(frames) for t, frames in received.items()}
     assert counts == {t: len(v) for t, v in recorded.items()}, counts
     assert got.times and got.times[-1] == recorded[topics.CLOCK][-1][0]     # time follows /clock
@@ -129,9 +122,11 @@ def test_namespaces_late_topics_and_reconnects(tmp_path):
                 note = car.node.create_publisher(String, '/car1/late/note', publisher_qos())
                 assert wait_until(lambda: any(c['topic'] == '/car1/late/note'
                                               for c in again.received.channels.values()), 30)
-                assert wait_until(lambda: (note.publish(String(data='hello')) or
-                                           any(t == '/car1/late/note' for t, _, _ in again.received.messages)),
-                                  30)
+
+                def noted() -> bool:
+                    note.publish(String(data='hello'))
+                    return any(t == '/car1/late/note' for t, _, _ in again.received.messages)
+                assert wait_until(noted, 30)
                 assert other.subscribed.wait(30)
             busy = sup.start('busy', [executable('esc_ros', 'foxglove_bridge'),
                                       *ros_args({'port': ports[0]})], node_env(domain), required=False)
@@ -143,7 +138,8 @@ def test_namespaces_late_topics_and_reconnects(tmp_path):
     assert {c['topic'] for c in again.received.channels.values()} == {'/car1/esc/sensors', '/car1/late/note'}
     late = next(c for c in again.received.channels.values() if c['topic'] == '/car1/late/note')
     assert late['schemaName'] == 'std_msgs/msg/String'
-    assert decoder(late)(next(p for t, _, p in again.received.messages if t == '/car1/late/note')).data == 'hello'
+    note = next(p for t, _, p in again.received.messages if t == '/car1/late/note')
+    assert decoder(late)(note).data == 'hello'
     steps = [decoder(next(iter(first.received.channels.values())))(p).step
              for _, _, p in first.received.messages]
     assert steps == sorted(steps) and len(steps) >= 10
@@ -161,3 +157,21 @@ def test_run_stack_with_foxglove_loses_nothing(tmp_path):
                                  domain, {}, foxglove_port=port)
     assert code == 0 and summary['lost_messages'] == {} and summary['lockstep_timeouts'] == 0
     assert summary['exit_codes']['foxglove_bridge'] == 0
+
+
+def test_replay_with_foxglove_serves_the_bag(tmp_path):
+    """replay --foxglove: the replayed messages reach a Foxglove client as recorded."""
+    bag = ROOT / 'bags' / 'reference' / 'high_mu_proposed'
+    port = free_port()
+    wanted = ['/esc/plant/truth', '/esc/yaw_moment_command']
+    with isolated_domain() as domain, FoxgloveClient(port) as client:
+        done = subprocess.run([str(ROOT / 'scripts' / 'ros2'), 'run', 'esc_ros', 'replay', str(bag),
+                               '--topics', *wanted, '--rate', '4', '--delay', '3',
+                               '--foxglove', str(port)],
+                              env=node_env(domain), capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0, done.stderr
+    recorded = raw_bag(bag)
+    received = client.received.by_topic()
+    assert set(received) == set(wanted)
+    for topic in wanted:
+        assert received[topic] == recorded[topic], topic

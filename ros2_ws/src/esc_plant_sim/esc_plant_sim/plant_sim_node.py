@@ -41,6 +41,7 @@ import math
 from pathlib import Path
 import time
 
+from geometry_msgs.msg import PoseStamped
 import numpy as np
 import rclpy
 from rclpy.duration import Duration
@@ -48,7 +49,6 @@ from rclpy.event_handler import PublisherEventCallbacks, SubscriptionEventCallba
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
-from geometry_msgs.msg import PoseStamped
 from std_srvs.srv import Trigger
 import yaml
 
@@ -444,7 +444,8 @@ class PlantSimNode(Node):
         need_controller = self.mode == 'lockstep' and self.wait_controller
         need = {topics.SENSORS: self.wait_subscribers}
         if self.wait_recorder:
-            need.update({t: 1 for t in (topics.CLOCK, topics.PLANT_TRUTH, topics.PLANT_POSE, topics.DIAGNOSTICS)})
+            need.update({t: 1 for t in (topics.CLOCK, topics.PLANT_TRUTH, topics.PLANT_POSE,
+                                        topics.DIAGNOSTICS)})
         need = {t: n + self.extra_readers for t, n in need.items()}
         if need_controller:
             need[topics.BRAKE_COMMAND] = 1
@@ -502,6 +503,7 @@ class PlantSimNode(Node):
                 self._run_realtime(executor)
             wall = time.monotonic() - started
             unacknowledged = self._wait_for_acks()
+            self._ack_wait_s = time.monotonic() - started - wall
             if self.keep_alive:
                 problem = self._forward('end_run', Trigger.Request())
                 if problem:
@@ -568,6 +570,7 @@ class PlantSimNode(Node):
             'wall_time_s': wall, 'real_time_factor': sim / wall if wall > 0 else None,
             'published': {**self.published, topics.DIAGNOSTICS: self.diag.count},
             'unacknowledged_topics': unacknowledged,
+            'end_of_run_ack_wait_s': self._ack_wait_s,
             **{k: v for k, v in self._counters().items() if k != 'step'},
             'sample_publish_ms_mean': 1e3 * self._step_time / max(1, self.plant.step_index + 1),
         }

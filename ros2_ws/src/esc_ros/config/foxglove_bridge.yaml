@@ -5,7 +5,7 @@ foxglove_bridge:
     port: 8765
     address: 127.0.0.1
     decimation: 1
-    depth: 10
+    depth: 50
+    poll_period_s: 0.02
     message_backlog: 1024
     discovery_period_s: 1.0
-    niceness: 10

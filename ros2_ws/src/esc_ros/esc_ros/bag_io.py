@@ -233,6 +233,17 @@ class BagWriter:
         os.replace(tmp, self.path / 'metadata.yaml')
 
 
+def plain(msg: Any) -> Any:
+    """A decoded message (mcap_ros2 or rosbags record) as plain data: dicts of its
+    fields, lists, numbers, strings; two messages are equal when these are."""
+    names = getattr(msg, '__slots__', None) or getattr(msg, '__dataclass_fields__', None)
+    if names is not None and not isinstance(msg, (str, bytes)):
+        return {n: plain(getattr(msg, n)) for n in names}
+    if isinstance(msg, (list, tuple)) or type(msg).__name__ == 'ndarray':
+        return [plain(v) for v in msg]
+    return msg
+
+
 def read_messages(path: Path | str, topics: list[str] | None = None
                   ) -> Iterator[tuple[str, int, Any]]:
     """Yield (topic, timestamp_ns, decoded message) in log-time order, decoded with the

@@ -7,12 +7,15 @@ Foxglove WebSocket protocol, with Foxglove's own Python SDK (``foxglove-sdk``).
 Each topic is a channel with its ``ros2msg`` schema (the installed .msg definition with
 every type it uses) and the CDR bytes exactly as received (raw subscriptions, nothing is
 decoded or re-encoded). A message goes out at its header stamp (sim time); the server's
-time follows ``/clock``, so Foxglove's timeline is the simulation's.
+time follows ``/clock``, so Foxglove's timeline is the simulation's. (Only a topic without
+a header stamp goes out at the node's clock; ``use_sim_time`` costs a /clock callback per
+step, so run_stack leaves it off.)
 
 Off the stack's critical path by construction: the subscriptions are best-effort (a
 reliable writer never waits for this node, neither in a step nor in the plant's
-end-of-run wait for acknowledgements), keep-last ``depth``, optionally decimated; the
-process lowers its own CPU priority (``niceness``); each client has its own bounded
+end-of-run wait for acknowledgements), keep-last ``depth``, taken in one pass every
+``poll_period_s`` (50 wake-ups a second, not one per message), optionally decimated; the
+process lowers its own CPU priority to niceness 10 (NICENESS); each client has its own bounded
 queue in the SDK (``message_backlog``, the oldest message is dropped when it is full), so
 a slow client loses messages and a vanished one is just gone: neither holds the bus.
 Clients may connect, leave and come back at any time.
@@ -27,13 +30,18 @@ import time
 
 import foxglove
 from foxglove.websocket import Capability
+import rclpy
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
 from esc_common import topics
 from esc_ros.bridge_topics import BridgeTopic
-from esc_ros.ros_node import StopFlag, declare, message_class, run_node
+from esc_ros.ros_node import StopFlag, declare, message_class, run_node, take_queued
+
+#: the CPU niceness the process raises itself to at least, as the recorder runs under
+#: run_stack: a viewer must never take CPU from the control loop
+NICENESS = 10
 
 
 class ClientLog:
@@ -67,18 +75,17 @@ class FoxgloveBridgeNode(Node):
                          'outside the stack is served once it appears on the graph')
         self.every = declare(self, 'decimation', 1,
                              'serve the first and then every n-th message of each topic', 1, 1000)
-        self.depth = declare(self, 'depth', 10, 'reader queue per topic (best effort, keep last)',
+        self.depth = declare(self, 'depth', 50, 'reader queue per topic (best effort, keep last)',
                              1, 1000)
+        poll_s = declare(self, 'poll_period_s', 0.02,
+                         'wall s between two takes of every reader queue (what the viewer '
+                         'lags at most; a queue holds depth messages)', 0.001, 1.0)
         backlog = declare(self, 'message_backlog', 1024,
                           'messages buffered per client; beyond it the oldest is dropped',
                           16, 1_000_000)
         discovery_s = declare(self, 'discovery_period_s', 1.0,
                               'wall s between graph look-ups for wanted topics not there yet',
                               0.1, 60.0)
-        niceness = declare(self, 'niceness', 10,
-                           'CPU niceness this process raises itself to (0: leave it)', 0, 19)
-        if niceness > os.getpriority(os.PRIO_PROCESS, 0):
-            os.setpriority(os.PRIO_PROCESS, 0, niceness)
         self.qos = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=self.depth,
                               reliability=ReliabilityPolicy.BEST_EFFORT,
                               durability=DurabilityPolicy.VOLATILE)
@@ -95,6 +102,14 @@ class FoxgloveBridgeNode(Node):
         self.clock_topic = self.resolve_topic_name(topics.CLOCK)
         self.served: dict[str, BridgeTopic] = {}
         self.channels: list[foxglove.Channel] = []
+        # the subscriptions live in a node no executor spins: a timer takes whatever their
+        # queues hold in one pass, instead of one executor wake-up per message
+        self._reader = rclpy.create_node(
+            f'{self.get_name()}_reader', namespace=self.get_namespace(), context=self.context,
+            use_global_arguments=False, start_parameter_services=False, enable_rosout=False)
+        self._taken: list[tuple] = []
+        self.create_timer(poll_s, lambda: take_queued(self._taken),
+                          clock=Clock(clock_type=ClockType.STEADY_TIME))
         self.pending = {self.resolve_topic_name(t): topics.STACK_TOPICS.get(t) for t in wanted}
         self._serve_known()
         self._looking = self.create_timer(discovery_s, self._discover,
@@ -134,8 +149,9 @@ class FoxgloveBridgeNode(Node):
                 channel.log(data, log_time=when)
                 if is_clock:
                     self.server.broadcast_time(when)
-        self.create_subscription(message_class(served.type_name), name, on_message, self.qos,
-                                 raw=True)
+        subscription = self._reader.create_subscription(
+            message_class(served.type_name), name, on_message, self.qos, raw=True)
+        self._taken.append((subscription, on_message))
         self.served[name] = served
         self.channels.append(channel)
         del self.pending[name]
@@ -149,10 +165,14 @@ class FoxgloveBridgeNode(Node):
         for channel in self.channels:
             channel.close()
         self.server.stop()
+        self._reader.destroy_node()
         self.get_logger().info(f'stopped; messages served/received per topic: {counts}')
 
 
 def main(args=None) -> int:
+    # before rclpy starts its threads (DDS receive, the SDK's server): they inherit it
+    if os.getpriority(os.PRIO_PROCESS, 0) < NICENESS:
+        os.setpriority(os.PRIO_PROCESS, 0, NICENESS)
     return run_node(FoxgloveBridgeNode, args)
 
 

@@ -9,6 +9,11 @@ bag. Playback starts once every replayed topic has ``--wait-subscribers`` matche
 subscribers (as rosbag2 does when started paused), and ends after they acknowledged
 everything. Remaps and namespaces: --ros-args after the options.
 
+``--foxglove [PORT]`` also runs the Foxglove bridge (esc_ros foxglove_bridge, default
+port 8765, same domain and --ros-args) for the replay's lifetime, so Foxglove shows the
+replayed bus live; it is one of the subscribers playback waits for. ``--delay S`` waits
+S seconds after the subscribers matched, e.g. for a Foxglove that is still connecting.
+
 Before publishing anything the whole bag is read once: a bag that is damaged (cut off,
 not MCAP, a failed chunk CRC, a message whose log time is not its header stamp, counts
 that disagree with metadata.yaml, a replayed message that does not decode) or whose time
@@ -24,6 +29,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 import signal
 import struct
+import subprocess
 import sys
 import time
 
@@ -265,9 +271,15 @@ def parse_args(argv: list[str]) -> tuple[argparse.Namespace, list[str]]:
     parser.add_argument('--clock', action='store_true', help='also publish /clock')
     parser.add_argument('--wait-subscribers', type=int, default=1)
     parser.add_argument('--wait-timeout', type=float, default=30.0, help='s')
+    parser.add_argument('--delay', type=float, default=0.0,
+                        help='s to wait after the subscribers matched, before the first message')
+    parser.add_argument('--foxglove', nargs='?', type=int, const=8765, metavar='PORT',
+                        help='also serve the replay to Foxglove at ws://127.0.0.1:PORT (default 8765)')
     args = parser.parse_args(argv[:len(argv) - len(ros_args)])
     if args.rate <= 0.0:
         parser.error(f'--rate must be positive, got {args.rate}')
+    if args.delay < 0.0:
+        parser.error(f'--delay must not be negative, got {args.delay}')
     return args, ros_args
 
 
@@ -283,6 +295,7 @@ def replay(args: argparse.Namespace, wanted: list[str], stop: StopFlag) -> int:
                 print(f'replay: subscribers matched {player.matched} after {args.wait_timeout} s, '
                       f'need {args.wait_subscribers} on each; start the nodes first', file=sys.stderr)
                 return 1
+            spin_until(executor, time.monotonic() + args.delay, stop)
             node.get_logger().info(f'replaying {sum(c.msgcount for c in player.connections)} '
                                    f'messages of {len(wanted)} topic(s) at rate {args.rate}')
             sent = player.play(args.rate)
@@ -312,7 +325,30 @@ def main(argv: list[str] | None = None) -> int:
     if problem:
         print(f'replay: error: {problem}', file=sys.stderr)
         return 2
-    return replay(args, wanted, stop)
+    bridge = start_bridge(args.foxglove, ros_args) if args.foxglove is not None else None
+    try:
+        return replay(args, wanted, stop)
+    finally:
+        if bridge is not None:
+            stop_bridge(bridge)
+
+
+def start_bridge(port: int, ros_args: list[str]) -> subprocess.Popen:
+    """The Foxglove bridge on ``port`` with the replay's --ros-args (remaps, namespace)."""
+    extra = ros_args[1:] if ros_args else []
+    return subprocess.Popen([sys.executable, '-m', 'esc_ros.foxglove_bridge_node', '--ros-args',
+                             '-p', f'port:={port}', *extra],
+                            start_new_session=True)
+
+
+def stop_bridge(bridge: subprocess.Popen) -> None:
+    """SIGINT, then SIGKILL after 5 s."""
+    bridge.send_signal(signal.SIGINT)
+    try:
+        bridge.wait(5.0)
+    except subprocess.TimeoutExpired:
+        bridge.kill()
+        bridge.wait()
 
 
 if __name__ == '__main__':
