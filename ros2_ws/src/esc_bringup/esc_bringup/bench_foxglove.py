@@ -23,8 +23,6 @@ import shutil
 import sys
 import tempfile
 
-from mcap.reader import make_reader
-from mcap_ros2.decoder import DecoderFactory
 import yaml
 
 from esc_bringup.bench_bus import realtime, spread
@@ -33,7 +31,7 @@ from esc_bringup.foxglove_client import FoxgloveClient
 from esc_bringup.run_stack import run_once
 from esc_common import topics
 from esc_common.reports import emit_json, load_average, machine
-from esc_ros.bag_io import plain
+from esc_ros.bag_io import recorded_payloads
 
 #: fields that hold a wall-clock measurement, so differ between any two runs
 WALL_CLOCK_FIELDS = {'/esc/supervisor/debug': ('solve_time',)}
@@ -77,20 +75,6 @@ def lockstep_run(work: Path, domain: int, scenario: str, overrides: dict, client
     return result
 
 
-def bag_messages(bag: Path) -> dict[str, list]:
-    """Per topic, the recorded bytes of each message; for a topic with a wall-clock
-    field (WALL_CLOCK_FIELDS) the decoded fields without it."""
-    out: dict[str, list] = {}
-    with next(bag.glob('*.mcap')).open('rb') as stream:
-        reader = make_reader(stream, decoder_factories=[DecoderFactory()])
-        for _, channel, message, decoded in reader.iter_decoded_messages():
-            skip = WALL_CLOCK_FIELDS.get(channel.topic)
-            out.setdefault(channel.topic, []).append(
-                message.data if skip is None else
-                {n: v for n, v in plain(decoded).items() if n not in skip})
-    return out
-
-
 def real_time_factor(work: Path, domain: int, steps: int, repeats: int) -> dict:
     overrides = {'duration': (steps - 1) * 0.02}
     runs: dict[str, list[dict]] = {'none': [], 'reading': []}
@@ -110,10 +94,10 @@ def viewers_leave_the_run_alone(work: Path, domain: int) -> dict:
     """The paper scenario alone, with a silent and with a leaving client."""
     runs = {c: lockstep_run(work, domain, 'paper_high_mu_turn_brake', {}, c, keep=True)
             for c in ('none', 'silent', 'leaving')}
-    alone = bag_messages(runs['none']['bag'])
+    alone = recorded_payloads(runs['none']['bag'], WALL_CLOCK_FIELDS)
     out = {}
     for client in ('silent', 'leaving'):
-        bag = bag_messages(runs[client]['bag'])
+        bag = recorded_payloads(runs[client]['bag'], WALL_CLOCK_FIELDS)
         differing = sorted(t for t in set(alone) | set(bag)
                            if t != topics.DIAGNOSTICS and alone.get(t) != bag.get(t))
         out[client] = {'topics_differing_from_alone': differing,

@@ -78,8 +78,13 @@ def test_a_viewer_receives_the_bag_message_for_message(tmp_path):
         for stamp, payload in frames:
             assert payload in by_stamp[topic, stamp], (topic, stamp)        # the bytes as recorded
             assert plain(decode(payload)) in in_bag[topic, stamp], (topic, stamp)
-    counts = {t: len(frames) for t, frames in received.items()}
-    assert counts == {t: len(v) for t, v in recorded.items()}, counts
+    # every message of every topic; of /diagnostics, every one stamped after step 0: a
+    # node's start-up status (stamped 0) may go out before the bridge's best-effort
+    # reader matched it (the recorder's transient-local reader fetches it from history)
+    counts = {t: len(frames) for t, frames in received.items() if t != topics.DIAGNOSTICS}
+    assert counts == {t: len(v) for t, v in recorded.items() if t != topics.DIAGNOSTICS}, counts
+    later = [payload for stamp, payload in recorded[topics.DIAGNOSTICS] if stamp > 0]
+    assert [p for s, p in received[topics.DIAGNOSTICS] if s > 0] == later
     assert got.times and got.times[-1] == recorded[topics.CLOCK][-1][0]     # time follows /clock
     assert bridge_code == 0
 

@@ -131,6 +131,7 @@ def test_plant_node_publishes_deliveries_applies_safe_state_and_says_what_it_wai
     already, at step 25) time out; safe-state commands (100 bar) give the driver's
     pressure. Bus truth = offline run with the same faults and the same rule."""
     from diagnostic_msgs.msg import DiagnosticArray
+    from geometry_msgs.msg import PoseStamped
     from rosgraph_msgs.msg import Clock
 
     from esc_interfaces.msg import BrakeCommand, PlantTruth, SensorData
@@ -162,6 +163,7 @@ def test_plant_node_publishes_deliveries_applies_safe_state_and_says_what_it_wai
         node.create_subscription(PlantTruth, topics.PLANT_TRUTH,
                                  lambda m: truth.setdefault(m.step, np.array(m.brake_pressure)), qos)
         node.create_subscription(Clock, topics.CLOCK, lambda m: None, qos)
+        node.create_subscription(PoseStamped, topics.PLANT_POSE, lambda m: None, qos)
         node.create_subscription(DiagnosticArray, topics.DIAGNOSTICS, on_diagnostics, qos)
         plant = start('plant_sim', 'plant_sim', {
             'scenario': 'moderate_lane_change', 'scenario_overrides': '{duration: 1.0}',

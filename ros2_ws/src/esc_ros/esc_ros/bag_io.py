@@ -244,6 +244,23 @@ def plain(msg: Any) -> Any:
     return msg
 
 
+def recorded_payloads(path: Path | str, without: Mapping[str, Sequence[str]] | None = None
+                      ) -> dict[str, list[Any]]:
+    """Per topic of a one-file bag, each message as recorded, in log-time order: its CDR
+    bytes, or for a topic in ``without`` its decoded fields (plain) but those named
+    (wall-clock values that differ between two runs of the same inputs)."""
+    without = without or {}
+    out: dict[str, list[Any]] = {}
+    with next(Path(path).glob('*.mcap')).open('rb') as stream:
+        reader = make_reader(stream, decoder_factories=[DecoderFactory()])
+        for _, channel, message, decoded in reader.iter_decoded_messages():
+            skip = without.get(channel.topic)
+            out.setdefault(channel.topic, []).append(
+                message.data if skip is None else
+                {n: v for n, v in plain(decoded).items() if n not in skip})
+    return out
+
+
 def read_messages(path: Path | str, topics: list[str] | None = None
                   ) -> Iterator[tuple[str, int, Any]]:
     """Yield (topic, timestamp_ns, decoded message) in log-time order, decoded with the
