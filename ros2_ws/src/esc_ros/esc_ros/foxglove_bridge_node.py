@@ -135,7 +135,14 @@ class FoxgloveBridgeNode(Node):
             self._looking.cancel()
 
     def _serve(self, name: str, type_name: str) -> None:
-        served = BridgeTopic(name, type_name, self.every)
+        try:
+            served = BridgeTopic(name, type_name, self.every)
+            msg_type = message_class(served.type_name)
+        except (ImportError, AttributeError, LookupError, ValueError) as err:
+            self.get_logger().error(f'not serving {name}: its type {type_name} is not usable here '
+                                    f'({err}); install or source the package that defines it')
+            del self.pending[name]
+            return
         channel = foxglove.Channel(
             name, message_encoding='cdr', context=self.fox_context,
             schema=foxglove.Schema(name=served.type_name, encoding='ros2msg',
@@ -149,8 +156,8 @@ class FoxgloveBridgeNode(Node):
                 channel.log(data, log_time=when)
                 if is_clock:
                     self.server.broadcast_time(when)
-        subscription = self._reader.create_subscription(
-            message_class(served.type_name), name, on_message, self.qos, raw=True)
+        subscription = self._reader.create_subscription(msg_type, name, on_message, self.qos,
+                                                        raw=True)
         self._taken.append((subscription, on_message))
         self.served[name] = served
         self.channels.append(channel)
