@@ -1,8 +1,9 @@
 """The Foxglove bridge on the bus: a WebSocket client (Python websockets, the Foxglove
 protocol's subprotocol) sees every stack topic advertised with its installed ros2msg
 schema, and what it receives (at least 95 % of every topic), decoded with that schema
-alone, is the run's bag message for message; namespaces keep two cars apart, topics that appear later are served,
-clients reconnect; run_stack --foxglove runs the stack with it, nothing lost."""
+alone, is the run's bag message for message; namespaces keep two cars apart, topics
+that appear later are served, clients reconnect; run_stack --foxglove and replay
+--foxglove run with it, nothing lost."""
 from pathlib import Path
 import subprocess
 import threading
