@@ -15,7 +15,7 @@ from esc_bringup.graph import InProcessNode, wait_for_graph, wait_until
 from esc_bringup.process_supervisor import ProcessSupervisor
 from esc_bringup.stack_processes import executable, node_env, params_file, ros_args, start_stack
 
-__all__ = ['InProcessNode', 'free_port', 'isolated_domain', 'realtime_stack', 'start_node',
+__all__ = ['InProcessNode', 'free_port', 'free_ports', 'isolated_domain', 'realtime_stack', 'start_node',
            'wait_for_graph', 'wait_until']
 
 
@@ -26,11 +26,19 @@ def isolated_domain() -> Iterator[int]:
         yield domain
 
 
+def free_ports(count: int = 1) -> list[int]:
+    """``count`` different TCP ports on 127.0.0.1 that nothing listens on now (the OS
+    picks them, all probes open at once so they differ)."""
+    with contextlib.ExitStack() as stack:
+        probes = [stack.enter_context(socket.socket()) for _ in range(count)]
+        for probe in probes:
+            probe.bind(('127.0.0.1', 0))
+        return [probe.getsockname()[1] for probe in probes]
+
+
 def free_port() -> int:
-    """A TCP port on 127.0.0.1 that nothing listens on now (the OS picks it)."""
-    with socket.socket() as probe:
-        probe.bind(('127.0.0.1', 0))
-        return probe.getsockname()[1]
+    """A TCP port on 127.0.0.1 that nothing listens on now."""
+    return free_ports(1)[0]
 
 
 def start_node(sup: ProcessSupervisor, package: str, exe: str, domain: int,

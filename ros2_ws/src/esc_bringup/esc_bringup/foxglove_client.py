@@ -28,7 +28,7 @@ TIME = 2
 
 @dataclass
 class Received:
-    """What one client got: channels by id (as advertised), message frames as
+    """What one client got: the advertised channels by the subscription id given to each, message frames as
     (topic, log time ns, payload), the server times, the server's info."""
     server_info: dict = field(default_factory=dict)
     channels: dict[int, dict] = field(default_factory=dict)

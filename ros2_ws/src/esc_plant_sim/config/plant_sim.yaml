@@ -12,6 +12,7 @@ plant_sim:
     command_timeout_s: 1.0
     command_max_age_steps: 5
     wait_for_subscribers: 1
+    extra_readers: 0
     wait_for_recorder: true
     wait_for_controller: true
     discovery_timeout_s: 20.0

@@ -14,7 +14,8 @@ recorder calls from a timer. A killed bag is turned into a valid one by
 ``ros2 run esc_ros bag_recover <bag>``.
 """
 from collections.abc import Iterator, Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, is_dataclass
+from dataclasses import fields as dataclass_fields
 from importlib.metadata import version
 import os
 from pathlib import Path
@@ -236,7 +237,10 @@ class BagWriter:
 def plain(msg: Any) -> Any:
     """A decoded message (mcap_ros2 or rosbags record) as plain data: dicts of its
     fields, lists, numbers, strings; two messages are equal when these are."""
-    names = getattr(msg, '__slots__', None) or getattr(msg, '__dataclass_fields__', None)
+    if is_dataclass(msg):     # rosbags: also the constants (upper case in ROS 2) and __msgtype__
+        return {f.name: plain(getattr(msg, f.name)) for f in dataclass_fields(msg)
+                if not f.name.startswith('__') and not f.name.isupper()}
+    names = getattr(msg, '__slots__', None)        # mcap_ros2
     if names is not None and not isinstance(msg, (str, bytes)):
         return {n: plain(getattr(msg, n)) for n in names}
     if isinstance(msg, (list, tuple)) or type(msg).__name__ == 'ndarray':

@@ -87,7 +87,7 @@ class EscNode(Node):
             self, 'wait_for_readers', bool(defaults.get('wait_for_readers', False)),
             f'subscribe to {driving} only once every publisher of this node has matched its '
             'readers in the stack (esc_common.topics.STACK_READERS: the consumers and the '
-            'recorder; DDS matching, so no output of step 0 is lost to them); run_stack sets it')
+            'recorder; publisher-side DDS matching); run_stack sets it')
         self.extra_readers = declare(
             self, 'extra_readers', 0,
             'readers beyond the stack\'s on every output (a viewer such as foxglove_bridge) '

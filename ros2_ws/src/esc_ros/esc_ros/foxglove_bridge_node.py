@@ -37,7 +37,7 @@ from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPo
 
 from esc_common import topics
 from esc_ros.bridge_topics import BridgeTopic
-from esc_ros.ros_node import StopFlag, declare, message_class, run_node, take_queued
+from esc_ros.ros_node import StopFlag, declare, message_class, run_node
 
 #: the CPU niceness the process raises itself to at least, as the recorder runs under
 #: run_stack: a viewer must never take CPU from the control loop
@@ -108,8 +108,7 @@ class FoxgloveBridgeNode(Node):
             f'{self.get_name()}_reader', namespace=self.get_namespace(), context=self.context,
             use_global_arguments=False, start_parameter_services=False, enable_rosout=False)
         self._taken: list[tuple] = []
-        self.create_timer(poll_s, lambda: take_queued(self._taken),
-                          clock=Clock(clock_type=ClockType.STEADY_TIME))
+        self.create_timer(poll_s, self._poll, clock=Clock(clock_type=ClockType.STEADY_TIME))
         self.pending = {self.resolve_topic_name(t): topics.STACK_TOPICS.get(t) for t in wanted}
         self._serve_known()
         self._looking = self.create_timer(discovery_s, self._discover,
@@ -162,6 +161,16 @@ class FoxgloveBridgeNode(Node):
         self.served[name] = served
         self.channels.append(channel)
         del self.pending[name]
+
+    def _poll(self) -> None:
+        """Take what each reader queue holds, at most ``depth`` per queue (bounded: a
+        stream faster than the bridge never keeps this callback from returning)."""
+        for subscription, callback in self._taken:
+            for _ in range(self.depth):
+                got = subscription.handle.take_message(subscription.msg_type, True)
+                if got is None:
+                    break
+                callback(got[0])
 
     def _now_ns(self) -> int:
         return self.get_clock().now().nanoseconds or time.time_ns()

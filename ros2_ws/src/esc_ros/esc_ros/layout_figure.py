@@ -16,6 +16,7 @@ import sys
 from typing import Any
 
 import matplotlib
+from mcap.exceptions import McapError
 
 matplotlib.use('Agg')
 import matplotlib.pyplot as plt  # noqa: E402
@@ -179,7 +180,12 @@ def main(argv: list[str] | None = None) -> int:
             print(f'[layout_figure] error: {what} {path} not found; give an existing one',
                   file=sys.stderr)
             return 2
-    out = render(args.bag, layout, args.output or args.bag / 'layout.png')
+    try:
+        out = render(args.bag, layout, args.output or args.bag / 'layout.png')
+    except (ValueError, LookupError, OSError, McapError) as err:   # JSON, paths, bag, disk
+        print(f'[layout_figure] error: {err}; give a recorder bag and a Foxglove layout JSON',
+              file=sys.stderr)
+        return 2
     print(f'[layout_figure] wrote {out}')
     return 0
 

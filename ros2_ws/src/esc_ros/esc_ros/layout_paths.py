@@ -17,10 +17,9 @@ from pathlib import Path
 import re
 from typing import Any
 
-from esc_ros.msg_definitions import Field, fields
+from esc_ros.msg_definitions import PRIMITIVES, Field, fields
 
-NUMERIC = frozenset({'bool', 'byte', 'char', 'float32', 'float64', 'int8', 'uint8', 'int16',
-                     'uint16', 'int32', 'uint32', 'int64', 'uint64'})
+NUMERIC = PRIMITIVES - {'string', 'wstring'}
 _STEP = re.compile(r'\.(?P<name>\w+)|\[(?P<index>\d+)\]')
 
 

@@ -283,8 +283,10 @@ def parse_args(argv: list[str]) -> tuple[argparse.Namespace, list[str]]:
     return args, ros_args
 
 
-def replay(args: argparse.Namespace, wanted: list[str], stop: StopFlag) -> int:
-    """Publish the bag (rclpy initialised); the exit code."""
+def replay(args: argparse.Namespace, wanted: list[str], stop: StopFlag,
+           bridge: subprocess.Popen | None = None) -> int:
+    """Publish the bag (rclpy initialised); the exit code. ``bridge``: the Foxglove
+    bridge process, if replay started one."""
     node = rclpy.create_node('replay')
     executor = make_executor()
     executor.add_node(node)
@@ -292,6 +294,11 @@ def replay(args: argparse.Namespace, wanted: list[str], stop: StopFlag) -> int:
         with Reader(args.bag) as reader:
             player = Player(node, executor, reader, wanted, args.clock, stop)
             if not player.wait_for_subscribers(args.wait_subscribers, args.wait_timeout):
+                if bridge is not None and bridge.poll() is not None:
+                    print(f'replay: the Foxglove bridge exited with code {bridge.returncode} '
+                          '(its line above says why, e.g. the port is in use); give another '
+                          '--foxglove PORT', file=sys.stderr)
+                    return 2
                 print(f'replay: subscribers matched {player.matched} after {args.wait_timeout} s, '
                       f'need {args.wait_subscribers} on each; start the nodes first', file=sys.stderr)
                 return 1
@@ -327,7 +334,7 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     bridge = start_bridge(args.foxglove, ros_args) if args.foxglove is not None else None
     try:
-        return replay(args, wanted, stop)
+        return replay(args, wanted, stop, bridge)
     finally:
         if bridge is not None:
             stop_bridge(bridge)

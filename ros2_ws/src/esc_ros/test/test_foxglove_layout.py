@@ -9,6 +9,7 @@ import pytest
 from rclpy.serialization import serialize_message
 
 from esc_common import topics
+from esc_ros.bag_io import plain, typestore
 from esc_ros.bridge_topics import BridgeTopic
 from esc_ros.layout_figure import default_layout, panel_order
 from esc_ros.layout_paths import check_layout, layout_paths, load_layout, split_path
@@ -65,20 +66,49 @@ def test_deep_paths_resolve():
     assert split_path('/esc/plant/truth.fz[2]') == ('/esc/plant/truth', ['fz', 2])
 
 
+def sample(type_name: str):
+    """A message of ``type_name`` with a non-default value in every plain float field, a
+    stamp and frame, and (for diagnostics) one status with a key-value."""
+    msg = message_class(type_name)()
+    for field in fields(type_name):
+        if field.array is None and isinstance(getattr(msg, field.name), float):
+            setattr(msg, field.name, 1.25)
+    if hasattr(msg, 'header'):
+        msg.header.stamp.sec, msg.header.stamp.nanosec, msg.header.frame_id = 3, 7, 'map'
+    if type_name == 'rosgraph_msgs/msg/Clock':
+        msg.clock.sec = 5
+    if type_name == 'geometry_msgs/msg/PoseStamped':
+        msg.pose.position.x, msg.pose.orientation.w = 1.5, 0.5
+    if type_name == 'diagnostic_msgs/msg/DiagnosticArray':
+        from diagnostic_msgs.msg import DiagnosticStatus, KeyValue
+        msg.status = [DiagnosticStatus(level=DiagnosticStatus.WARN, name='n', message='m',
+                                       values=[KeyValue(key='k', value='v')])]
+    return msg
+
+
+def normal(value):
+    """plain() of either decoder, bytes of one byte as the integer the other gives."""
+    if isinstance(value, dict):
+        return {k: normal(v) for k, v in value.items()}
+    if isinstance(value, list):
+        return [normal(v) for v in value]
+    if isinstance(value, bytes) and len(value) == 1:
+        return value[0]
+    return value.item() if hasattr(value, 'item') else value
+
+
 @pytest.mark.parametrize('topic', sorted(STACK))
 def test_the_advertised_schema_alone_decodes_the_stack_s_cdr(topic):
+    """mcap_ros2 with only the advertised ros2msg schema decodes rclpy's CDR to what
+    rosbags' own (independent) Jazzy types decode, every field, nested ones included."""
     type_name = STACK[topic]
-    cls = message_class(type_name)
-    msg = cls()
-    for field in fields(type_name):             # a non-default value in every plain number
-        current = getattr(msg, field.name)
-        if field.array is None and isinstance(current, float):
-            setattr(msg, field.name, 1.25)
+    cdr = serialize_message(sample(type_name))
     schema = Schema(id=1, name=type_name, encoding='ros2msg', data=ros2msg_schema(type_name).encode())
-    decoded = DecoderFactory().decoder_for('cdr', schema)(serialize_message(msg))
-    for field in fields(type_name):
-        if field.is_primitive and field.array is None:
-            assert getattr(decoded, field.name) == getattr(msg, field.name), (topic, field.name)
+    decoded = DecoderFactory().decoder_for('cdr', schema)(cdr)
+    reference = typestore().deserialize_cdr(cdr, type_name)
+    assert normal(plain(decoded)) == normal(plain(reference)), topic
+    assert normal(plain(decoded))['header' if hasattr(decoded, 'header') else 'clock' if
+                                  hasattr(decoded, 'clock') else 'status'] not in ({}, [])
 
 
 def test_schemas_carry_every_dependency_once():
