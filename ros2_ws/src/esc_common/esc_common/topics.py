@@ -43,6 +43,12 @@ STACK_READERS: Final = {
     DIAGNOSTICS: 1,            # recorder
 }
 
+#: wall s a publisher waits after its readers matched before the first output: "matched"
+#: is the writer's side of discovery; the reader's side usually follows within
+#: milliseconds, and a reader that is not matched yet drops what it is sent (a recorder
+#: that missed a supervisor's first 5 outputs in one CI run; the recorder's
+#: transient-local history covers it only while the writer still holds those samples)
+MATCH_SETTLE_S: Final = 0.25
 #: Depth of every stack topic (reliable, keep-last). In lockstep at most one message
 #: per topic is in flight; in real time the recorder may lag a scheduling burst. 100
 #: samples = 2 s at 50 Hz of slack before a slow reader could lose anything.

@@ -450,13 +450,18 @@ class PlantSimNode(Node):
         if need_controller:
             need[topics.BRAKE_COMMAND] = 1
         heartbeat = time.monotonic() + HEARTBEAT_S
+        matched_at = None
         while not self.stop.set and time.monotonic() < deadline:
             missing = {t: n for t, n in need.items() if self.matched[t] < n}
-            if not missing:
-                return True
+            if missing:
+                matched_at = None
+            elif matched_at is None:
+                matched_at = time.monotonic()
+            elif time.monotonic() - matched_at >= topics.MATCH_SETTLE_S:
+                return True             # the readers' side of discovery settled meanwhile
             if time.monotonic() >= heartbeat:
                 heartbeat += HEARTBEAT_S
-                if self.matched[topics.DIAGNOSTICS]:
+                if self.matched[topics.DIAGNOSTICS] and missing:
                     self._publish_waiting(missing)
             executor.spin_once(timeout_sec=0.05)
         if not self.stop.set:

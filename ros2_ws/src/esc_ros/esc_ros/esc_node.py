@@ -192,6 +192,7 @@ class EscNode(Node):
         if key == self.driving and self.wait_for_readers:
             self._deferred.append((msg_type, topic, on_message))
             self._waiting_since = time.monotonic()
+            self._matched_at: float | None = None
             self._reader_timer = self.create_timer(
                 0.01, self._subscribe_when_read, clock=Clock(clock_type=ClockType.STEADY_TIME))
             return
@@ -218,7 +219,12 @@ class EscNode(Node):
                     f'outputs still without their readers after {READERS_WAIT_S:.0f} s (matched: '
                     f'{missing}): not listening to {self.driving} yet; start the missing nodes '
                     '(the recorder records every topic) or set wait_for_readers:=false')
+            self._matched_at = None
             return
+        if self._matched_at is None:
+            self._matched_at = time.monotonic()
+        if time.monotonic() - self._matched_at < topics.MATCH_SETTLE_S:
+            return                   # the readers' side of discovery settles meanwhile
         self._reader_timer.cancel()
         self.destroy_timer(self._reader_timer)
         for msg_type, topic, on_message in self._deferred:
