@@ -15,6 +15,7 @@ import asyncio
 from dataclasses import dataclass, field
 import json
 import os
+import re
 import struct
 import threading
 import time
@@ -22,6 +23,7 @@ import time
 import websockets
 
 SUBPROTOCOL = 'foxglove.sdk.v1'
+UNKNOWN_CHANNEL = re.compile(r'unknown channel(?: id)?:? (\d+)', re.IGNORECASE)
 MESSAGE_DATA = 1
 TIME = 2
 
@@ -128,6 +130,14 @@ class FoxgloveClient:
     async def _control(self, ws, op: dict) -> None:
         if op['op'] == 'serverInfo':
             self.received.server_info = op
+        elif op['op'] == 'status' and (unknown := UNKNOWN_CHANNEL.search(op.get('message', ''))):
+            # the SDK advertises a new channel before it can take subscriptions to it: a
+            # client that answers at once is told the channel is unknown; ask again
+            channel = int(unknown[1])
+            again = [{'id': sid, 'channelId': channel}
+                     for sid, c in self.received.channels.items() if c['id'] == channel]
+            await asyncio.sleep(0.05)
+            await ws.send(json.dumps({'op': 'subscribe', 'subscriptions': again}))
         elif op['op'] == 'advertise':
             subscriptions = []
             for channel in op['channels']:
