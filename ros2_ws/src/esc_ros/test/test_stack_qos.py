@@ -4,6 +4,7 @@ ESC node's reader. A recorder started after the first ten steps stands in for a
 recorder whose matching finished late (the race one CI series hit: step 0 missing)."""
 import os
 import signal
+import time
 
 import numpy as np
 import pytest
@@ -38,6 +39,7 @@ def test_the_recorder_gets_history_and_an_esc_reader_does_not(tmp_path):
         for step in range(EARLY, EARLY + LATER):
             pub.publish(SensorData(step=step, version=SensorData.VERSION))
         assert wait_until(lambda: len(got) >= LATER, 10)
+        time.sleep(1.0)        # the recorder's own side of matching, and its history request
         os.killpg(sup.processes['recorder'].process.pid, signal.SIGINT)
         assert wait_until(lambda: (tmp_path / 'bag' / 'metadata.yaml').exists(), 30)
     assert got == list(range(EARLY, EARLY + LATER))
