@@ -167,14 +167,16 @@ def cpu_hogs(count: int) -> Iterator[None]:
 
 
 def realtime(work: Path, domain: int, seconds: float, hogs: int = 0,
-             niceness: dict[str, int] | None = None, foxglove_port: int | None = None) -> dict:
+             niceness: dict[str, int] | None = None, foxglove_port: int | None = None,
+             foxglove_from: str = 'recorder') -> dict:
     """The circle in real time for ``seconds`` with ``hogs`` CPU hogs beside the stack
-    (and the Foxglove bridge on ``foxglove_port``)."""
+    (and a live view on ``foxglove_port`` from ``foxglove_from``, as in run_once)."""
     extra = {'plant_sim': {'timing_log': str(work / 'plant_rt.csv')}}
     with cpu_hogs(hogs):
         code, summary = run_once('steady_state_circle', 'proposed', 'realtime', work / 'bag_rt',
                                  domain, {'duration': seconds}, extra=extra, timeout=seconds + 120,
-                                 niceness=niceness, foxglove_port=foxglove_port)
+                                 niceness=niceness, foxglove_port=foxglove_port,
+                                 foxglove_from=foxglove_from)
     if code != 0:
         raise RuntimeError(f'real-time run failed: {summary}')
     plant = read_csv(work / 'plant_rt.csv')

@@ -1,12 +1,13 @@
-"""Foxglove bridge benchmark (JSON): what a viewer costs the stack.
+"""Foxglove live-view benchmark (JSON): what a viewer costs the stack, served by the
+recorder (``run_stack --foxglove``) or by the foxglove_bridge node (``--served-by bridge``).
 
 - Lockstep real-time factor on the 100 m circle (``--steps`` steps, proposed ESC), the
-  stack alone and the stack with the bridge and a connected client that reads every
-  message, run in turn ``--repeats`` times; the ratio of the medians (target >= 0.9).
+  stack alone and the stack served live to a connected client that reads every message,
+  run in turn ``--repeats`` times; the median of the pairs' ratios (target >= 0.9).
 - Real time (``--realtime-seconds`` on the circle, ``--realtime-repeats`` pairs in
-  turn): missed 20 ms deadlines and p99 period jitter, alone and with the bridge and a
+  turn): missed 20 ms deadlines and p99 period jitter, alone and served live to a
   reading client (target: no more missed deadlines, the median of the pairs' jitter p99
-  differences at most 0.5 ms). The client runs at niceness 10, as the bridge does.
+  differences at most 0.5 ms). The client runs at niceness 10, as the recorder and the bridge do.
 - The high-mu paper scenario in lockstep, alone, with a client that subscribes and then
   reads nothing, and with one that leaves mid-run: every topic but /diagnostics is the
   run alone's in the bag (byte for byte; field by field without the wall-clock
@@ -53,13 +54,14 @@ def plant_summary(bag: Path) -> dict:
 
 
 def lockstep_run(work: Path, domain: int, scenario: str, overrides: dict, client: str,
-                 keep: bool = False) -> dict:
-    """One lockstep run, with the bridge unless ``client`` is 'none'."""
+                 source: str, keep: bool = False) -> dict:
+    """One lockstep run, served live by ``source`` ('recorder' or 'bridge') unless
+    ``client`` is 'none'."""
     port = None if client == 'none' else free_port()
     bag = work / f'bag_{client}'
     with client_for(client, port) as viewer:
         code, summary = run_once(scenario, 'proposed', 'lockstep', bag, domain, overrides,
-                                 foxglove_port=port)
+                                 foxglove_port=port, foxglove_from=source)
     if code != 0:
         raise RuntimeError(f'lockstep run ({client}) failed: {summary}')
     params = plant_summary(bag)
@@ -75,24 +77,30 @@ def lockstep_run(work: Path, domain: int, scenario: str, overrides: dict, client
     return result
 
 
-def real_time_factor(work: Path, domain: int, steps: int, repeats: int) -> dict:
+def real_time_factor(work: Path, domain: int, steps: int, repeats: int, source: str) -> dict:
     overrides = {'duration': (steps - 1) * 0.02}
     runs: dict[str, list[dict]] = {'none': [], 'reading': []}
     for i in range(repeats):
         for client in runs:
             print(f'[bench_foxglove] lockstep {i + 1}/{repeats}, client {client}', file=sys.stderr,
                   flush=True)
-            runs[client].append(lockstep_run(work, domain, 'steady_state_circle', overrides, client))
-    alone = spread([r['real_time_factor'] for r in runs['none']])
-    viewed = spread([r['real_time_factor'] for r in runs['reading']])
-    return {'steps': steps, 'repeats': repeats, 'alone': alone, 'with_reading_client': viewed,
+            runs[client].append(lockstep_run(work, domain, 'steady_state_circle', overrides, client,
+                                             source))
+    alone = [r['real_time_factor'] for r in runs['none']]
+    viewed = [r['real_time_factor'] for r in runs['reading']]
+    # each pair ran back to back: its ratio is what the view costs at that machine phase
+    # (the machine's speed drifts between minutes by more than the view costs)
+    pairs = [v / a for a, v in zip(alone, viewed, strict=True)]
+    return {'steps': steps, 'repeats': repeats, 'alone': spread(alone),
+            'with_reading_client': spread(viewed),
             'client_messages': [r['client_messages'] for r in runs['reading']],
-            'ratio': viewed['median'] / alone['median']}
+            'pair_ratios': pairs, 'ratio': spread(pairs)['median'],
+            'ratio_of_medians': spread(viewed)['median'] / spread(alone)['median']}
 
 
-def viewers_leave_the_run_alone(work: Path, domain: int) -> dict:
+def viewers_leave_the_run_alone(work: Path, domain: int, source: str) -> dict:
     """The paper scenario alone, with a silent and with a leaving client."""
-    runs = {c: lockstep_run(work, domain, 'paper_high_mu_turn_brake', {}, c, keep=True)
+    runs = {c: lockstep_run(work, domain, 'paper_high_mu_turn_brake', {}, c, source, keep=True)
             for c in ('none', 'silent', 'leaving')}
     alone = recorded_payloads(runs['none']['bag'], WALL_CLOCK_FIELDS)
     out = {}
@@ -111,8 +119,8 @@ def viewers_leave_the_run_alone(work: Path, domain: int) -> dict:
     return out
 
 
-def realtime_pairs(work: Path, domain: int, seconds: float, repeats: int) -> dict:
-    """Real time alone and with the bridge and a reading client, in turn ``repeats``
+def realtime_pairs(work: Path, domain: int, seconds: float, repeats: int, source: str) -> dict:
+    """Real time alone and served by ``source`` to a reading client, in turn ``repeats``
     times; the differences per pair and their median."""
     keys = ('missed_deadlines', 'period_jitter_p99_ms', 'period_jitter_max_ms', 'lost_messages')
     pairs = []
@@ -122,7 +130,7 @@ def realtime_pairs(work: Path, domain: int, seconds: float, repeats: int) -> dic
         alone = realtime(work, domain, seconds)
         port = free_port()
         with FoxgloveClient(port, niceness=CLIENT_NICENESS) as viewer:
-            viewed = realtime(work, domain, seconds, foxglove_port=port)
+            viewed = realtime(work, domain, seconds, foxglove_port=port, foxglove_from=source)
         pairs.append({'alone': {k: alone[k] for k in keys},
                       'with_reading_client': {**{k: viewed[k] for k in keys},
                                               'client_messages': len(viewer.received.messages)},
@@ -139,18 +147,22 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument('--output')
     parser.add_argument('--steps', type=int, default=3000)
-    parser.add_argument('--repeats', type=int, default=3)
+    parser.add_argument('--repeats', type=int, default=5)
     parser.add_argument('--realtime-seconds', type=float, default=20.0)
     parser.add_argument('--realtime-repeats', type=int, default=3)
     parser.add_argument('--domain-id', type=int, default=int(os.environ.get('ROS_DOMAIN_ID', '0')))
+    parser.add_argument('--served-by', choices=('recorder', 'bridge'), default='recorder',
+                        help="who serves the view: the recorder (run_stack --foxglove's "
+                             'default) or the foxglove_bridge node')
     args = parser.parse_args(argv)
     work = Path(tempfile.mkdtemp(prefix='bench_foxglove_'))
+    source = args.served_by
     report = {'benchmark': 'foxglove_bridge', 'foxglove_sdk': version('foxglove-sdk'),
-              'machine': machine(), 'load_before': load_average(),
-              'lockstep': real_time_factor(work, args.domain_id, args.steps, args.repeats),
+              'served_by': source, 'machine': machine(), 'load_before': load_average(),
+              'lockstep': real_time_factor(work, args.domain_id, args.steps, args.repeats, source),
               'realtime': realtime_pairs(work, args.domain_id, args.realtime_seconds,
-                                         args.realtime_repeats),
-              'viewers_that_misbehave': viewers_leave_the_run_alone(work, args.domain_id),
+                                         args.realtime_repeats, source),
+              'viewers_that_misbehave': viewers_leave_the_run_alone(work, args.domain_id, source),
               'load_after': load_average()}
     odd = report['viewers_that_misbehave']
     wait_alone = odd['alone']['end_of_run_ack_wait_s']

@@ -45,12 +45,15 @@ class BusSession:
 
     def __init__(self, domain: int, mode: str = 'lockstep', time_scale: float = 1.0,
                  timeout: float = 600.0, extra: dict[str, dict] | None = None,
-                 niceness: dict[str, int] | None = None, foxglove_port: int | None = None) -> None:
+                 niceness: dict[str, int] | None = None, foxglove_port: int | None = None,
+                 foxglove_from: str = 'recorder') -> None:
         """``timeout``: wall s per run; ``extra``: parameters per node at process start;
         ``niceness``: per process (default stack_processes.BACKGROUND_NICENESS);
-        ``foxglove_port``: also run the Foxglove bridge, on that port."""
+        ``foxglove_port``: also serve the runs live to Foxglove on that port, from the
+        recorder or the foxglove_bridge node (``foxglove_from``, as in start_stack)."""
         self.niceness = niceness
         self.foxglove_port = foxglove_port
+        self.foxglove_from = foxglove_from
         self.domain = domain
         self.mode = mode
         self.time_scale = time_scale
@@ -116,7 +119,8 @@ class BusSession:
         self.with_esc = run['variant'] != 'none'
         self.sup = ProcessSupervisor(self.work / 'logs').__enter__()
         self.node_params = start_stack(self.sup, self.domain, run['variant'], bag, self.extra,
-                                       self.mode, run['vehicle'], self.niceness, self.foxglove_port)
+                                       self.mode, run['vehicle'], self.niceness, self.foxglove_port,
+                                       self.foxglove_from)
         plant = {
             'scenario': run['scenario'], 'vehicle': run['plant_vehicle'], 'mode': self.mode,
             'time_scale': self.time_scale,
@@ -126,7 +130,8 @@ class BusSession:
             'reset_nodes': [name for _, name, _ in ESC_NODES] * self.with_esc + ['recorder'],
             # sensor readers: the recorder, and the estimator and coordinator with the ESC
             'wait_for_subscribers': 3 if self.with_esc else 1, **STRICT,
-            'extra_readers': int(self.foxglove_port is not None),   # the bridge reads every topic
+            # the bridge node is one more reader of every topic
+            'extra_readers': int(self.foxglove_port is not None and self.foxglove_from == 'bridge'),
             **self.extra.get('plant_sim', {})}
         self.node_params['plant_sim'] = plant
         self.sup.start('plant_sim', [executable('esc_plant_sim', 'plant_sim'),

@@ -27,21 +27,26 @@ from esc_plant_sim.offline_cli import parse_overrides
 from esc_plant_sim.plant_model import load_plant_vehicle
 from esc_supervisor.supervisor import VARIANTS
 
+#: longest --foxglove-wait: well inside the plant's discovery_timeout_s (20 s), which also
+#: counts the other nodes' start-up
+FOXGLOVE_WAIT_MAX_S = 15.0
+
 
 def run_once(scenario: str, variant: str, mode: str, bag: Path, domain: int,
              overrides: dict, time_scale: float = 1.0, timeout: float = 600.0,
              extra: dict[str, dict] | None = None, vehicle: str | None = None,
              plant_vehicle: str | None = None, niceness: dict[str, int] | None = None,
-             foxglove_port: int | None = None) -> tuple[int, dict]:
+             foxglove_port: int | None = None, foxglove_from: str = 'recorder') -> tuple[int, dict]:
     """One run in a stack of its own (a BusSession of one run); ``variant`` 'none' starts
     no ESC node. ``vehicle`` (car name or folder; None: the scenario's) gives every ESC
     node its esc.yaml and the plant its plant.yaml; ``plant_vehicle`` (car name, folder or
     plant.yaml path) gives the plant another car (model mismatch). ``extra`` adds
     parameters per node, ``niceness`` sets each process's (default
-    stack_processes.BACKGROUND_NICENESS); ``foxglove_port`` also runs the Foxglove bridge
-    there. The summary also has every process's exit code;
-    a code other than 0 fails the run."""
-    with BusSession(domain, mode, time_scale, timeout, extra, niceness, foxglove_port) as session:
+    stack_processes.BACKGROUND_NICENESS); ``foxglove_port`` also serves the run live to
+    Foxglove there, from the recorder or the bridge node (``foxglove_from``). The summary
+    also has every process's exit code; a code other than 0 fails the run."""
+    with BusSession(domain, mode, time_scale, timeout, extra, niceness, foxglove_port,
+                    foxglove_from) as session:
         code, summary = session.run(scenario, variant, bag, overrides, vehicle, plant_vehicle)
         codes = session.close()
         interrupted = session.interrupted
@@ -77,8 +82,18 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument('--foxglove', nargs='?', type=int, const=8765, metavar='PORT',
                         help='also serve the run live to Foxglove at ws://127.0.0.1:PORT '
                              '(default 8765); try --mode realtime to watch at the pace of the car')
+    parser.add_argument('--foxglove-from', choices=('recorder', 'bridge'), default='recorder',
+                        help='who serves it: the recorder, from what it records (default: no '
+                             'further reader on the bus), or the foxglove_bridge node')
+    parser.add_argument('--foxglove-wait', type=float, default=0.0, metavar='S',
+                        help='with --foxglove from the recorder: start the run once a viewer '
+                             'reads every topic, or after S s (at most 15)')
     args = parser.parse_args(argv)
     variants = args.variant or ['off', 'proposed']
+    if not 0.0 <= args.foxglove_wait <= FOXGLOVE_WAIT_MAX_S:
+        parser.error(f'--foxglove-wait: {args.foxglove_wait:g}; give 0-{FOXGLOVE_WAIT_MAX_S:g} s '
+                     "(the plant gives up on a recorder that has not subscribed after 20 s)")
+    extra = {'recorder': {'foxglove_wait_s': args.foxglove_wait}} if args.foxglove_wait else {}
     try:                                  # refuse a bad scenario or vehicle before any process
         overrides = parse_overrides(args.set)
         vehicle, plant_vehicle = run_vehicles(args.scenario, overrides, args.vehicle,
@@ -99,8 +114,10 @@ def main(argv: list[str] | None = None) -> int:
         print(f'[run_stack] {args.scenario}, ESC {variant}, {args.mode} -> {bag} '
               f'(ROS_DOMAIN_ID={args.domain_id})', file=sys.stderr, flush=True)
         code, summary = run_once(args.scenario, variant, args.mode, bag, args.domain_id,
-                                 overrides, args.time_scale, args.timeout, vehicle=args.vehicle,
-                                 plant_vehicle=args.plant_vehicle, foxglove_port=args.foxglove)
+                                 overrides, args.time_scale, args.timeout, extra=extra,
+                                 vehicle=args.vehicle,
+                                 plant_vehicle=args.plant_vehicle, foxglove_port=args.foxglove,
+                                 foxglove_from=args.foxglove_from)
         status = status or code
         results[variant] = summary
     print(json.dumps(results if len(results) > 1 else next(iter(results.values())), indent=2))

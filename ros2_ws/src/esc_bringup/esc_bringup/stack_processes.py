@@ -69,12 +69,14 @@ def git_output(root: Path, *args: str) -> str:
 def start_stack(sup: ProcessSupervisor, domain: int, variant: str, bag: Path,
                 extra: dict[str, dict], mode: str = 'realtime', vehicle: str | None = None,
                 niceness: dict[str, int] | None = None,
-                foxglove_port: int | None = None) -> dict[str, dict]:
+                foxglove_port: int | None = None, foxglove_from: str = 'recorder') -> dict[str, dict]:
     """The recorder and, unless ``variant`` is 'none', the four ESC nodes for the plant's
     ``mode``, with the calibration of ``vehicle`` (None: their config's) and ``niceness``
-    per process (default BACKGROUND_NICENESS); with ``foxglove_port`` also the Foxglove
-    bridge on that port (every ESC node then waits for it as one more reader of each
-    output: ``extra_readers``). Returns the parameters given to each node.
+    per process (default BACKGROUND_NICENESS); with ``foxglove_port`` the run is also
+    served live to Foxglove on that port, ``foxglove_from`` the recorder (what it records:
+    no DDS reader more) or 'bridge' (the foxglove_bridge node, one more reader of every
+    topic, which every ESC node then waits for: ``extra_readers``). Returns the parameters
+    given to each node.
 
     No wait for the graph: every ESC node subscribes to its driving input only once its
     outputs have all their readers (wait_for_readers, DDS matching), and the plant steps
@@ -82,13 +84,17 @@ def start_stack(sup: ProcessSupervisor, domain: int, variant: str, bag: Path,
     goes out when every link of the stack, the recorder's included, is matched."""
     niceness = BACKGROUND_NICENESS if niceness is None else niceness
     env = node_env(domain)
-    node_params: dict[str, dict] = {'recorder': {'output': str(bag), **STRICT,
+    if foxglove_from not in ('recorder', 'bridge'):
+        raise ValueError(f"foxglove_from: {foxglove_from!r}; give 'recorder' or 'bridge'")
+    bridge = foxglove_port is not None and foxglove_from == 'bridge'
+    live = {'foxglove_port': foxglove_port} if foxglove_port is not None and not bridge else {}
+    node_params: dict[str, dict] = {'recorder': {'output': str(bag), **STRICT, **live,
                                                  **extra.get('recorder', {})}}
     sup.start('recorder', [executable('esc_ros', 'recorder'),
                            *ros_args(node_params['recorder'],
                                      params_file('esc_ros', 'recorder.yaml'))], env,
               niceness=niceness.get('recorder', 0))
-    if foxglove_port is not None:
+    if bridge:
         node_params['foxglove_bridge'] = {'port': foxglove_port, **STRICT,
                                           **extra.get('foxglove_bridge', {})}
         sup.start('foxglove_bridge', [executable('esc_ros', 'foxglove_bridge'),
@@ -99,7 +105,7 @@ def start_stack(sup: ProcessSupervisor, domain: int, variant: str, bag: Path,
         return node_params
     for package, name, config in ESC_NODES:
         params = {'use_sim_time': True, 'wait_for_readers': True, **STRICT,
-                  'extra_readers': int(foxglove_port is not None),
+                  'extra_readers': int(bridge),
                   **({'vehicle': vehicle} if vehicle else {}),
                   **extra.get(name, {})}
         if mode == 'lockstep':

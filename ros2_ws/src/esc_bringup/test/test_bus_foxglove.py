@@ -52,6 +52,7 @@ def raw_bag(bag) -> dict[str, list[tuple[int, bytes]]]:
 
 
 def test_a_viewer_receives_the_bag_message_for_message(tmp_path):
+    """The foxglove_bridge node, started before the stack, serves the run's bag."""
     port = free_port()
     bag = tmp_path / 'bag'
     with isolated_domain() as domain, ProcessSupervisor(tmp_path / 'logs') as sup:
@@ -63,11 +64,42 @@ def test_a_viewer_receives_the_bag_message_for_message(tmp_path):
             code, summary = run_once('paper_high_mu_turn_brake', 'proposed', 'lockstep', bag,
                                      domain, {}, extra=VIEWER)
             assert code == 0 and summary['lost_messages'] == {}
-            recorded = raw_bag(bag)
-            wanted = sum(len(v) for v in recorded.values())
-            wait_until(lambda: len(client.received.messages) >= wanted, 20)
-        bridge_code = sup.stop('foxglove_bridge')
-    got = client.received
+            wait_until(lambda: len(client.received.messages) >= recorded_count(bag), 20)
+        assert sup.stop('foxglove_bridge') == 0
+    # of /diagnostics only those stamped after step 0: a node's start-up status (stamped
+    # 0) may go out before the bridge's reader matched it (the recorder's transient-local
+    # reader fetches it from the writer's history)
+    check_view(client.received, bag, share=0.95, diagnostics_from_step_0=False)
+
+
+def test_the_recorder_serves_the_run_live(tmp_path):
+    """run_stack --foxglove: the recorder serves what it records, no reader more on the
+    bus; with foxglove_wait_s the run starts once the client reads, so it gets every
+    message of the bag, the start-up diagnostics included."""
+    port = free_port()
+    bag = tmp_path / 'bag'
+    with isolated_domain() as domain, FoxgloveClient(port) as client:
+        code, summary = run_once('paper_high_mu_turn_brake', 'proposed', 'lockstep', bag, domain,
+                                 {}, extra={'recorder': {'foxglove_wait_s': 15.0,
+                                                         'foxglove_message_backlog': 100000}},
+                                 foxglove_port=port)
+        assert code == 0 and summary['lost_messages'] == {}, summary
+        assert wait_until(lambda: len(client.received.messages) >= recorded_count(bag), 20)
+    assert 'foxglove_bridge' not in summary['exit_codes']
+    check_view(client.received, bag, share=1.0, diagnostics_from_step_0=True)
+
+
+def recorded_count(bag: Path) -> int:
+    return sum(len(v) for v in raw_bag(bag).values())
+
+
+def check_view(got, bag: Path, share: float, diagnostics_from_step_0: bool) -> None:
+    """What the client ``got`` is the bag's: every stack topic advertised with its
+    installed schema, each payload the recorded bytes at the same stamp and, decoded with
+    the advertised schema alone, the bag's message; at least ``share`` of each topic
+    (of /diagnostics only those after step 0 unless ``diagnostics_from_step_0``); the
+    server's times the /clock stamps."""
+    recorded = raw_bag(bag)
     assert 'time' in got.server_info['capabilities']
     channels = {c['topic']: c for c in got.channels.values()}
     assert set(channels) == set(STACK)
@@ -86,17 +118,13 @@ def test_a_viewer_receives_the_bag_message_for_message(tmp_path):
         for stamp, payload in frames:
             assert payload in by_stamp[topic, stamp], (topic, stamp)        # the bytes as recorded
             assert plain(decode(payload)) in in_bag[topic, stamp], (topic, stamp)
-    # nearly every message of every topic (the bridge's readers are best-effort: a starved
-    # bridge may drop, never alter); of /diagnostics only those stamped after step 0: a
-    # node's start-up status (stamped 0) may go out before the bridge's reader matched it
-    # (the recorder's transient-local reader fetches it from the writer's history)
     for topic, messages in recorded.items():
-        wanted = [p for s, p in messages if s > 0] if topic == topics.DIAGNOSTICS else messages
-        got_here = [p for s, p in received.get(topic, []) if s > 0 or topic != topics.DIAGNOSTICS]
-        assert 0.95 * len(wanted) <= len(got_here) <= len(wanted), (topic, len(got_here), len(wanted))
+        early = topic == topics.DIAGNOSTICS and not diagnostics_from_step_0
+        wanted = [p for t, p in messages if t > 0 or not early]
+        got_here = [p for t, p in received.get(topic, []) if t > 0 or not early]
+        assert share * len(wanted) <= len(got_here) <= len(wanted), (topic, len(got_here), len(wanted))
     clock = [stamp for stamp, _ in recorded[topics.CLOCK]]                  # time follows /clock
-    assert set(got.times) <= set(clock) and len(got.times) >= 0.95 * len(clock)
-    assert bridge_code == 0
+    assert set(got.times) <= set(clock) and len(got.times) >= share * len(clock)
 
 
 def test_namespaces_late_topics_and_reconnects(tmp_path):
@@ -166,11 +194,11 @@ def test_namespaces_late_topics_and_reconnects(tmp_path):
     assert len(lines) == 1 and f'port: {ports[0]}' in lines[0] and 'Traceback' not in busy_log, busy_log
 
 
-def test_run_stack_with_foxglove_loses_nothing(tmp_path):
+def test_run_stack_with_the_bridge_node_loses_nothing(tmp_path):
     port = free_port()
     with isolated_domain() as domain:
         code, summary = run_once('moderate_lane_change', 'proposed', 'lockstep', tmp_path / 'bag',
-                                 domain, {}, foxglove_port=port)
+                                 domain, {}, foxglove_port=port, foxglove_from='bridge')
     assert code == 0 and summary['lost_messages'] == {} and summary['lockstep_timeouts'] == 0
     assert summary['exit_codes']['foxglove_bridge'] == 0
 

@@ -28,39 +28,18 @@ client (Foxglove's Parameters / Services panels stay empty); set them on the nod
 import os
 import time
 
-import foxglove
-from foxglove.websocket import Capability
 import rclpy
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
 from esc_common import topics
-from esc_ros.bridge_topics import BridgeTopic
+from esc_ros.foxglove_server import LiveServer
 from esc_ros.ros_node import StopFlag, declare, message_class, run_node
 
 #: the CPU niceness the process raises itself to at least, as the recorder runs under
 #: run_stack: a viewer must never take CPU from the control loop
 NICENESS = 10
-
-
-class ClientLog:
-    """Says in the node's log when a client starts and stops reading (SDK threads)."""
-
-    def __init__(self, logger) -> None:
-        self.logger = logger
-        self.reading: dict[int, int] = {}      # client id -> channels subscribed
-
-    def on_subscribe(self, client, channel) -> None:
-        self.reading[client.id] = self.reading.get(client.id, 0) + 1
-        if self.reading[client.id] == 1:
-            self.logger.info(f'client {client.id} reading (first channel {channel.topic})')
-
-    def on_unsubscribe(self, client, channel) -> None:
-        self.reading[client.id] = self.reading.get(client.id, 1) - 1
-        if self.reading[client.id] <= 0:
-            self.reading.pop(client.id, None)
-            self.logger.info(f'client {client.id} stopped reading')
 
 
 class FoxgloveBridgeNode(Node):
@@ -89,19 +68,9 @@ class FoxgloveBridgeNode(Node):
         self.qos = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=self.depth,
                               reliability=ReliabilityPolicy.BEST_EFFORT,
                               durability=DurabilityPolicy.VOLATILE)
-        self.fox_context = foxglove.Context()
-        try:
-            self.server = foxglove.start_server(
-                name=f'esc_stack {self.get_namespace()}', host=address, port=port,
-                capabilities=[Capability.Time], supported_encodings=['cdr'],
-                server_listener=ClientLog(self.get_logger()), context=self.fox_context,
-                message_backlog_size=backlog)
-        except RuntimeError as err:            # the SDK's FoxgloveError: bind failed
-            raise ValueError(f'port: {port} on {address}: {str(err).split(": ", 1)[-1]}; '
-                             'give a free port (-p port:=8766) or stop what holds it') from None
-        self.clock_topic = self.resolve_topic_name(topics.CLOCK)
-        self.served: dict[str, BridgeTopic] = {}
-        self.channels: list[foxglove.Channel] = []
+        self.live = LiveServer(f'esc_stack {self.get_namespace()}', address, port, backlog,
+                               self.get_logger(), self.resolve_topic_name(topics.CLOCK),
+                               self._now_ns)
         # the subscriptions live in a node no executor spins: a timer takes whatever their
         # queues hold in one pass, instead of one executor wake-up per message
         self._reader = rclpy.create_node(
@@ -116,7 +85,7 @@ class FoxgloveBridgeNode(Node):
         if not self.pending:
             self._looking.cancel()
         self.get_logger().info(
-            f'serving {len(self.served)} topics on ws://{address}:{self.server.port}'
+            f'serving {len(self.live.served)} topics on ws://{address}:{self.live.port}'
             + (f', waiting for {sorted(self.pending)}' if self.pending else ''))
 
     def _serve_known(self) -> None:
@@ -135,31 +104,16 @@ class FoxgloveBridgeNode(Node):
 
     def _serve(self, name: str, type_name: str) -> None:
         try:
-            served = BridgeTopic(name, type_name, self.every)
-            msg_type = message_class(served.type_name)
+            msg_type = message_class(type_name)
+            on_message = self.live.serve(name, type_name, self.every)
         except (ImportError, AttributeError, LookupError, ValueError) as err:
             self.get_logger().error(f'not serving {name}: its type {type_name} is not usable here '
                                     f'({err}); install or source the package that defines it')
             del self.pending[name]
             return
-        channel = foxglove.Channel(
-            name, message_encoding='cdr', context=self.fox_context,
-            schema=foxglove.Schema(name=served.type_name, encoding='ros2msg',
-                                   data=served.schema.encode()))
-        is_clock = name == self.clock_topic
-        now_ns = self._now_ns
-
-        def on_message(data: bytes) -> None:
-            when = served.take(data, now_ns)
-            if when is not None:
-                channel.log(data, log_time=when)
-                if is_clock:
-                    self.server.broadcast_time(when)
         subscription = self._reader.create_subscription(msg_type, name, on_message, self.qos,
                                                         raw=True)
         self._taken.append((subscription, on_message))
-        self.served[name] = served
-        self.channels.append(channel)
         del self.pending[name]
 
     def _poll(self) -> None:
@@ -177,12 +131,9 @@ class FoxgloveBridgeNode(Node):
 
     def finish(self, _executor) -> None:
         """Close every channel and the server; say what went out."""
-        counts = {name: f'{t.sent}/{t.received}' for name, t in self.served.items()}
-        for channel in self.channels:
-            channel.close()
-        self.server.stop()
+        self.live.close()
         self._reader.destroy_node()
-        self.get_logger().info(f'stopped; messages served/received per topic: {counts}')
+        self.get_logger().info(f'stopped; messages served/received per topic: {self.live.counts()}')
 
 
 def main(args=None) -> int:

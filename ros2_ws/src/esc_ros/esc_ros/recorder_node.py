@@ -21,6 +21,12 @@ in this node's reader queues: it takes them all first) closes the bag; ``~/reset
 (closing the old one first if it is still open). A message that arrives while no bag
 is open (between two runs nothing is published) is counted and said in the log, once a
 second.
+
+Live view: with ``foxglove_port`` >= 0 the recorder also serves every topic it records
+to Foxglove over the WebSocket protocol (``foxglove_server.LiveServer``, as the
+foxglove_bridge node does), from the messages it already receives: no further DDS reader
+on any topic, so a viewer adds nothing to any publish of the stack. Handing a message to
+the server never waits for a client (each has a bounded queue in the SDK).
 """
 from datetime import UTC, datetime
 import json
@@ -35,6 +41,7 @@ from std_srvs.srv import Trigger
 from esc_common import topics
 from esc_interfaces.srv import ResetRun
 from esc_ros.bag_io import FLUSH_AGE_S, BagWriter
+from esc_ros.foxglove_server import LiveServer
 from esc_ros.ros_node import (
     END_RUN_SERVICE,
     RESET_SERVICE,
@@ -68,6 +75,11 @@ class RecorderNode(Node):
                              f'known: {list(topics.STACK_TOPICS)}')
         self.selected = {t: topics.STACK_TOPICS[t] for t in wanted}
         self.resolved = {t: self.resolve_topic_name(t) for t in self.selected}
+        self.live = self._live_server()
+        self._views = {name: self.live.serve(name, self.selected[t])
+                       for t, name in self.resolved.items()} if self.live else {}
+        if self.live is not None:
+            self._wait_for_viewer(stop)
         self.run_id = 0
         self.bag = self._open(output)
         self._last_message = time.monotonic()
@@ -85,6 +97,39 @@ class RecorderNode(Node):
         self.between_runs = 0          # messages received while no bag was open
         self.create_service(ResetRun, RESET_SERVICE, self._on_reset)
         self.create_service(Trigger, END_RUN_SERVICE, self._on_end_run)
+
+    def _live_server(self) -> LiveServer | None:
+        port = declare(self, 'foxglove_port', -1,
+                       'also serve every recorded topic live to Foxglove on this WebSocket port '
+                       '(-1: off, 0: any free port)', -1, 65535)
+        address = declare(self, 'foxglove_address', '127.0.0.1',
+                          'address the live view listens on (0.0.0.0: every interface)')
+        backlog = declare(self, 'foxglove_message_backlog', 1024,
+                          'live view: messages buffered per client; beyond it the oldest is '
+                          'dropped', 16, 1_000_000)
+        self.viewer_wait_s = declare(
+            self, 'foxglove_wait_s', 0.0,
+            'live view: wait this long (wall s) for a client reading every topic before '
+            'subscribing, so it sees the run from step 0 (the plant waits for the recorder; '
+            "keep it below the plant's discovery_timeout_s)", 0.0, 3600.0)
+        if port < 0:
+            return None
+        live = LiveServer(f'esc_stack {self.get_namespace()} (recorder)', address, port, backlog,
+                          self.get_logger(), self.resolve_topic_name(topics.CLOCK),
+                          lambda: self.get_clock().now().nanoseconds or time.time_ns(),
+                          parameter='foxglove_port')
+        self.get_logger().info(f'serving the recorded topics live on ws://{address}:{live.port}')
+        return live
+
+    def _wait_for_viewer(self, stop: StopFlag) -> None:
+        if self.viewer_wait_s <= 0.0:
+            return
+        self.get_logger().info(f'waiting up to {self.viewer_wait_s:g} s for a viewer')
+        deadline = time.monotonic() + self.viewer_wait_s
+        while not self.live.viewer.wait(0.05) and time.monotonic() < deadline and not stop.set:
+            pass
+        if not self.live.viewer.is_set():
+            self.get_logger().warn('no viewer reads every topic yet: recording anyway')
 
     def _open(self, output: str) -> BagWriter:
         if not output:
@@ -145,6 +190,9 @@ class RecorderNode(Node):
 
     def _on_message(self, topic: str, data: bytes) -> None:
         self._last_message = time.monotonic()
+        view = self._views.get(topic)
+        if view is not None:
+            view(data)
         if self.bag is None:
             self.between_runs += 1
             self.get_logger().warn(f'{self.between_runs} message(s) between runs (no bag open), '
@@ -161,6 +209,10 @@ class RecorderNode(Node):
             executor.spin_once(timeout_sec=0.05)
         take_queued(self._raw_subscriptions)
         self._close()
+        if self.live is not None:
+            self.live.close()
+            self.get_logger().info(f'live view stopped; messages served/received per topic: '
+                                   f'{self.live.counts()}')
 
 
 def main(args=None) -> int:

@@ -1,0 +1,95 @@
+"""The Foxglove WebSocket server that serves stack topics live (Foxglove's Python SDK,
+``foxglove-sdk``), shared by the foxglove_bridge node and the recorder.
+
+Each topic is a channel with its ``ros2msg`` schema (the installed .msg definition with
+every type it uses) and the CDR bytes exactly as received, at the message's header stamp
+(``bridge_topics.BridgeTopic``); the server's time follows the clock topic (Capability
+Time). Each client has its own bounded queue in the SDK (``backlog`` messages, the oldest
+is dropped when it is full), so a slow client loses messages and a vanished one is just
+gone: logging a message never waits for a client. No ROS here: the caller subscribes and
+hands over the bytes.
+"""
+from collections.abc import Callable
+import threading
+
+import foxglove
+from foxglove.websocket import Capability
+
+from esc_ros.bridge_topics import BridgeTopic
+
+
+class LiveServer:
+    """``serve(topic, type)`` gives the function to call with each received CDR message;
+    ``close()`` stops the server. A port in use raises ValueError naming it (what to do
+    next included); ``port`` 0 takes any free port (``self.port`` says which). The log
+    says when a client starts and stops reading; ``viewer`` is set while some client
+    reads every channel."""
+
+    def __init__(self, name: str, address: str, port: int, backlog: int, logger,
+                 clock_topic: str, now_ns: Callable[[], int], parameter: str = 'port') -> None:
+        self.clock_topic = clock_topic
+        self.now_ns = now_ns
+        self.logger = logger
+        self.reading: dict[int, int] = {}      # client id -> channels subscribed
+        self.viewer = threading.Event()
+        self.context = foxglove.Context()
+        try:
+            self.server = foxglove.start_server(
+                name=name, host=address, port=port, capabilities=[Capability.Time],
+                supported_encodings=['cdr'], server_listener=self,
+                context=self.context, message_backlog_size=backlog)
+        except RuntimeError as err:            # the SDK's FoxgloveError: bind failed
+            raise ValueError(f'{parameter}: {port} on {address}: {str(err).split(": ", 1)[-1]}; '
+                             f'give a free port (-p {parameter}:=8766) or stop what holds it') \
+                from None
+        self.port = self.server.port
+        self.served: dict[str, BridgeTopic] = {}
+        self.channels: list[foxglove.Channel] = []
+
+    def serve(self, topic: str, type_name: str, every: int = 1) -> Callable[[bytes], None]:
+        """A channel for ``topic`` (resolved name) of ``type_name``, decimated to the first
+        and every ``every``-th message; raises LookupError / ValueError for a type whose
+        definition is not installed."""
+        served = BridgeTopic(topic, type_name, every)
+        channel = foxglove.Channel(
+            topic, message_encoding='cdr', context=self.context,
+            schema=foxglove.Schema(name=served.type_name, encoding='ros2msg',
+                                   data=served.schema.encode()))
+        broadcast = self.server.broadcast_time if topic == self.clock_topic else None
+        now_ns, log = self.now_ns, channel.log
+
+        def on_message(data: bytes) -> None:
+            when = served.take(data, now_ns)
+            if when is not None:
+                log(data, log_time=when)
+                if broadcast is not None:
+                    broadcast(when)
+        self.served[topic] = served
+        self.channels.append(channel)
+        return on_message
+
+    def on_subscribe(self, client, channel) -> None:
+        """(SDK thread) a client subscribed to a channel."""
+        self.reading[client.id] = self.reading.get(client.id, 0) + 1
+        if self.reading[client.id] == 1:
+            self.logger.info(f'client {client.id} reading (first channel {channel.topic})')
+        if self.reading[client.id] >= len(self.channels):
+            self.viewer.set()
+
+    def on_unsubscribe(self, client, channel) -> None:
+        """(SDK thread) a client unsubscribed from a channel or left."""
+        self.reading[client.id] = self.reading.get(client.id, 1) - 1
+        if self.reading[client.id] <= 0:
+            self.reading.pop(client.id, None)
+            self.logger.info(f'client {client.id} stopped reading')
+        if not any(n >= len(self.channels) for n in self.reading.values()):
+            self.viewer.clear()
+
+    def counts(self) -> dict[str, str]:
+        """Messages served / received per topic."""
+        return {name: f'{t.sent}/{t.received}' for name, t in self.served.items()}
+
+    def close(self) -> None:
+        for channel in self.channels:
+            channel.close()
+        self.server.stop()
