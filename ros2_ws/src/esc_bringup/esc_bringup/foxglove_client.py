@@ -4,8 +4,11 @@ what the server advertises, subscribes to every channel and stores each message 
 
 Behaviours a viewer can have: ``read=True`` reads everything; ``read=False`` subscribes
 and then never reads (the socket backs up: the server must drop, not wait);
-``leave_after_s`` closes the connection that long after the first message;
-``niceness`` lowers the client thread's CPU priority (Linux: per thread).
+``leave_after_s`` closes the connection that long after the first message, and with
+``come_back_after_s`` it connects again that long after (a viewer that blinks: the
+benchmark compares the stack's pace while it reads with its pace between, ``reading``
+holding each reading period's wall-clock span); ``niceness`` lowers the client
+thread's CPU priority (Linux: per thread).
 
 Frames (Foxglove WebSocket protocol, subprotocol ``foxglove.sdk.v1``): JSON text for
 control (``serverInfo``, ``advertise``, ...), binary for data: opcode 1 = message data
@@ -21,6 +24,7 @@ import threading
 import time
 
 import websockets
+from websockets.sync.client import connect as sync_connect
 
 SUBPROTOCOL = 'foxglove.sdk.v1'
 UNKNOWN_CHANNEL = re.compile(r'unknown channel(?: id)?:? (\d+)', re.IGNORECASE)
@@ -49,10 +53,13 @@ class FoxgloveClient:
     """``with FoxgloveClient(port) as client: ...; client.received``."""
 
     def __init__(self, port: int, read: bool = True, leave_after_s: float | None = None,
-                 connect_timeout_s: float = 30.0, niceness: int = 0) -> None:
+                 connect_timeout_s: float = 30.0, niceness: int = 0,
+                 come_back_after_s: float | None = None) -> None:
         self.url = f'ws://127.0.0.1:{port}'
         self.read = read
         self.leave_after_s = leave_after_s
+        self.come_back_after_s = come_back_after_s
+        self.reading: list[tuple[float, float]] = []   # (first message, left), time.time()
         self.connect_timeout_s = connect_timeout_s
         self.received = Received()
         self.subscribed = threading.Event()       # set once a subscribe op went out
@@ -84,7 +91,10 @@ class FoxgloveClient:
                 async with websockets.connect(self.url, subprotocols=[SUBPROTOCOL],
                                               max_size=None) as ws:
                     await self._session(ws)
-                return
+                if self.come_back_after_s is None or self._stop.is_set():
+                    return
+                await asyncio.sleep(self.come_back_after_s)
+                deadline = time.monotonic() + self.connect_timeout_s
             except OSError as err:
                 if time.monotonic() > deadline:
                     self.received.error = f'no server at {self.url}: {err}'
@@ -110,6 +120,7 @@ class FoxgloveClient:
                         (self.received.channels[subscription]['topic'], log_time, bytes(frame[13:])))
                     if self._first_message is None:
                         self._first_message = time.monotonic()
+                        self._first_wall = time.time()
                 elif frame[0] == TIME:
                     self.received.times.append(struct.unpack_from('<Q', frame, 1)[0])
         except websockets.ConnectionClosed:
@@ -125,6 +136,8 @@ class FoxgloveClient:
                     and time.monotonic() - self._first_message > self.leave_after_s:
                 break
             await asyncio.sleep(0.02)
+        if self._first_message is not None:
+            self.reading.append((self._first_wall, time.time()))
         await ws.close()
 
     async def _control(self, ws, op: dict) -> None:
@@ -146,3 +159,68 @@ class FoxgloveClient:
                 subscriptions.append({'id': self._next_id, 'channelId': channel['id']})
             await ws.send(json.dumps({'op': 'subscribe', 'subscriptions': subscriptions}))
             self.subscribed.set()
+
+
+class CountingViewer:
+    """A lean reading viewer for the benchmark (``websockets.sync``, a thread): subscribes
+    to every channel and counts each message frame without keeping it, so what it costs
+    this machine is little more than receiving; ``leave_after_s`` / ``come_back_after_s``
+    and ``reading`` as in FoxgloveClient. ``with CountingViewer(port) as v: ...; v.frames``."""
+
+    def __init__(self, port: int, leave_after_s: float | None = None,
+                 come_back_after_s: float | None = None, niceness: int = 0,
+                 connect_timeout_s: float = 30.0) -> None:
+        self.url = f'ws://127.0.0.1:{port}'
+        self.leave_after_s = leave_after_s
+        self.come_back_after_s = come_back_after_s
+        self.niceness = niceness
+        self.connect_timeout_s = connect_timeout_s
+        self.frames = 0
+        self.reading: list[tuple[float, float]] = []
+        self._stop = threading.Event()
+        self._thread = threading.Thread(target=self._run, daemon=True)
+
+    def __enter__(self) -> 'CountingViewer':
+        self._thread.start()
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self._stop.set()
+        self._thread.join(timeout=10.0)
+
+    def _run(self) -> None:
+        if self.niceness:
+            os.setpriority(os.PRIO_PROCESS, threading.get_native_id(), self.niceness)
+        deadline = time.monotonic() + self.connect_timeout_s
+        while not self._stop.is_set() and time.monotonic() < deadline:
+            try:
+                with sync_connect(self.url, subprotocols=[SUBPROTOCOL], max_size=None) as ws:
+                    self._session(ws)
+            except (OSError, websockets.ConnectionClosed):
+                time.sleep(0.05)
+                continue
+            if self.come_back_after_s is None:
+                return
+            self._stop.wait(self.come_back_after_s)
+            deadline = time.monotonic() + self.connect_timeout_s
+
+    def _session(self, ws) -> None:
+        first = None
+        while not self._stop.is_set():
+            if first is not None and self.leave_after_s is not None \
+                    and time.monotonic() - first[0] > self.leave_after_s:
+                self.reading.append((first[1], time.time()))
+                return
+            try:
+                frame = ws.recv(timeout=0.05)
+            except TimeoutError:
+                continue
+            if isinstance(frame, str):
+                op = json.loads(frame)
+                if op['op'] == 'advertise':
+                    ws.send(json.dumps({'op': 'subscribe', 'subscriptions': [
+                        {'id': c['id'], 'channelId': c['id']} for c in op['channels']]}))
+            elif frame[0] == MESSAGE_DATA:
+                self.frames += 1
+                if first is None:
+                    first = (time.monotonic(), time.time())

@@ -7,4 +7,5 @@ recorder:
     foxglove_port: -1
     foxglove_address: 127.0.0.1
     foxglove_message_backlog: 1024
+    foxglove_decimation: 1
     foxglove_wait_s: 0.0

@@ -76,7 +76,7 @@ class RecorderNode(Node):
         self.selected = {t: topics.STACK_TOPICS[t] for t in wanted}
         self.resolved = {t: self.resolve_topic_name(t) for t in self.selected}
         self.live = self._live_server()
-        self._views = {name: self.live.serve(name, self.selected[t])
+        self._views = {name: self.live.serve(name, self.selected[t], self.view_every)
                        for t, name in self.resolved.items()} if self.live else {}
         if self.live is not None:
             self._wait_for_viewer(stop)
@@ -107,6 +107,9 @@ class RecorderNode(Node):
         backlog = declare(self, 'foxglove_message_backlog', 1024,
                           'live view: messages buffered per client; beyond it the oldest is '
                           'dropped', 16, 1_000_000)
+        self.view_every = declare(self, 'foxglove_decimation', 1,
+                                  'live view: serve the first and then every n-th message of '
+                                  'each topic (the bag keeps every one)', 1, 1000)
         self.viewer_wait_s = declare(
             self, 'foxglove_wait_s', 0.0,
             'live view: wait this long (wall s) for a client reading every topic before '
