@@ -1,8 +1,9 @@
 """esc_ros.foxglove_server without ROS: a LiveServer serves what it is handed, with
 decimation and the header stamp as log time, says when a viewer reads every channel,
-refuses a port in use in one line; the benchmark's CountingViewer counts every message
-and blinks (leaves and comes back) on request."""
+refuses a port in use in one line, runs its sending threads at SCHED_IDLE; the
+benchmark's CountingViewer counts every message and blinks (leaves and comes back)."""
 import logging
+import os
 import struct
 import time
 
@@ -10,7 +11,7 @@ import pytest
 
 from esc_bringup.bus_testing import free_port, wait_until
 from esc_bringup.foxglove_client import CountingViewer, FoxgloveClient
-from esc_ros.foxglove_server import LiveServer
+from esc_ros.foxglove_server import LiveServer, own_threads, sdk_threads
 
 TYPE = 'std_msgs/msg/Header'
 
@@ -70,5 +71,19 @@ def test_the_counting_viewer_counts_everything_and_blinks():
         assert len(viewer.reading) >= 2                     # read, left, came back, read
         assert all(b > a for a, b in viewer.reading)
         assert 0 < viewer.frames < k
+    finally:
+        live.close()
+
+
+@pytest.mark.skipif(not hasattr(os, 'SCHED_IDLE'), reason='Linux scheduling classes')
+def test_the_servers_sending_threads_get_cpu_only_when_nothing_else_wants_it():
+    # (a server started earlier in this process may have started the SDK's runtime)
+    before = own_threads()
+    live = server()
+    try:
+        sending = (own_threads() - before) | sdk_threads()
+        assert live.idle_threads == len(sending) >= 1
+        assert all(os.sched_getscheduler(t) == os.SCHED_IDLE for t in sending)
+        assert os.sched_getscheduler(0) != os.SCHED_IDLE            # the caller's own is left
     finally:
         live.close()

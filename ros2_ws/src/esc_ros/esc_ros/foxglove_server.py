@@ -6,16 +6,55 @@ every type it uses) and the CDR bytes exactly as received, at the message's head
 (``bridge_topics.BridgeTopic``); the server's time follows the clock topic (Capability
 Time). Each client has its own bounded queue in the SDK (``backlog`` messages, the oldest
 is dropped when it is full), so a slow client loses messages and a vanished one is just
-gone: logging a message never waits for a client. No ROS here: the caller subscribes and
+gone: logging a message never waits for a client. The SDK's sending threads run at
+SCHED_IDLE (Linux): they take CPU only when no other thread of the machine wants it, so
+a viewer slows its own view before the stack. No ROS here: the caller subscribes and
 hands over the bytes.
 """
 from collections.abc import Callable
+import os
 import threading
 
 import foxglove
 from foxglove.websocket import Capability
 
 from esc_ros.bridge_topics import BridgeTopic
+
+
+def own_threads() -> set[int]:
+    """The thread ids of this process (Linux; empty elsewhere)."""
+    try:
+        return {int(t) for t in os.listdir('/proc/self/task')}
+    except OSError:
+        return set()
+
+
+def sdk_threads() -> set[int]:
+    """The threads of the SDK's runtime in this process (tokio's workers, named so), which
+    a first server starts and later ones reuse."""
+    out = set()
+    for tid in own_threads():
+        try:
+            with open(f'/proc/self/task/{tid}/comm') as f:
+                if f.read().startswith('tokio'):
+                    out.add(tid)
+        except OSError:
+            pass
+    return out
+
+
+def idle(threads: set[int]) -> int:
+    """Put ``threads`` on SCHED_IDLE where the OS has it; how many were."""
+    if not hasattr(os, 'SCHED_IDLE'):
+        return 0
+    done = 0
+    for tid in threads:
+        try:
+            os.sched_setscheduler(tid, os.SCHED_IDLE, os.sched_param(0))
+            done += 1
+        except OSError:           # gone already, or not permitted
+            pass
+    return done
 
 
 class LiveServer:
@@ -33,6 +72,7 @@ class LiveServer:
         self.reading: dict[int, int] = {}      # client id -> channels subscribed
         self.viewer = threading.Event()
         self.context = foxglove.Context()
+        before = own_threads()
         try:
             self.server = foxglove.start_server(
                 name=name, host=address, port=port, capabilities=[Capability.Time],
@@ -43,6 +83,9 @@ class LiveServer:
                              f'give a free port (-p {parameter}:=8766) or stop what holds it') \
                 from None
         self.port = self.server.port
+        # the SDK's sending threads (started with the first server of the process) run at
+        # SCHED_IDLE: CPU only when no other thread wants it (threads they start inherit it)
+        self.idle_threads = idle((own_threads() - before) | sdk_threads())
         self.served: dict[str, BridgeTopic] = {}
         self.channels: list[foxglove.Channel] = []
 
