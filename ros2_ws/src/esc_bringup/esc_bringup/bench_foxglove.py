@@ -3,7 +3,8 @@ recorder (``run_stack --foxglove``) or by the foxglove_bridge node (``--served-b
 
 - Lockstep real-time factor on the 100 m circle (``--steps`` steps, proposed ESC), the
   stack alone and the stack served live to a connected client that reads every message,
-  run in turn ``--repeats`` times; the median of the pairs' ratios (target >= 0.9).
+  run in turn ``--repeats`` times; the median of the pairs' ratios (the target >= 0.9 is
+  judged on the blinking viewer below when it runs, on this otherwise).
 - The same in one run (``--blink-steps``): a viewer that reads for 2 s and is away for
   2 s, again and again; the median over its reading periods of the step rate while it
   reads over the rate in the gaps around (``blink_ratios``). Adjacent seconds share the

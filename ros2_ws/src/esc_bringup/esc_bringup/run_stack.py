@@ -87,12 +87,14 @@ def main(argv: list[str] | None = None) -> int:
                              'further reader on the bus), or the foxglove_bridge node')
     parser.add_argument('--foxglove-wait', type=float, default=0.0, metavar='S',
                         help='with --foxglove from the recorder: start the run once a viewer '
-                             'reads every topic, or after S s (at most 15)')
+                             'reads, or after S s (at most 15)')
     args = parser.parse_args(argv)
     variants = args.variant or ['off', 'proposed']
     if not 0.0 <= args.foxglove_wait <= FOXGLOVE_WAIT_MAX_S:
         parser.error(f'--foxglove-wait: {args.foxglove_wait:g}; give 0-{FOXGLOVE_WAIT_MAX_S:g} s '
                      "(the plant gives up on a recorder that has not subscribed after 20 s)")
+    if args.foxglove_wait and (args.foxglove is None or args.foxglove_from != 'recorder'):
+        parser.error('--foxglove-wait: only with --foxglove served by the recorder')
     extra = {'recorder': {'foxglove_wait_s': args.foxglove_wait}} if args.foxglove_wait else {}
     try:                                  # refuse a bad scenario or vehicle before any process
         overrides = parse_overrides(args.set)

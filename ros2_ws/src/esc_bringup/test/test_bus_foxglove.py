@@ -64,7 +64,8 @@ def test_a_viewer_receives_the_bag_message_for_message(tmp_path):
             code, summary = run_once('paper_high_mu_turn_brake', 'proposed', 'lockstep', bag,
                                      domain, {}, extra=VIEWER)
             assert code == 0 and summary['lost_messages'] == {}
-            wait_until(lambda: len(client.received.messages) >= recorded_count(bag), 20)
+            wanted = recorded_count(bag)
+            wait_until(lambda: len(client.received.messages) >= wanted, 20)
         assert sup.stop('foxglove_bridge') == 0
     # of /diagnostics only those stamped after step 0: a node's start-up status (stamped
     # 0) may go out before the bridge's reader matched it (the recorder's transient-local
@@ -84,7 +85,8 @@ def test_the_recorder_serves_the_run_live(tmp_path):
                                                          'foxglove_message_backlog': 100000}},
                                  foxglove_port=port)
         assert code == 0 and summary['lost_messages'] == {}, summary
-        assert wait_until(lambda: len(client.received.messages) >= recorded_count(bag), 20)
+        wanted = recorded_count(bag)
+        assert wait_until(lambda: len(client.received.messages) >= wanted, 20)
     assert 'foxglove_bridge' not in summary['exit_codes']
     check_view(client.received, bag, share=1.0, diagnostics_from_step_0=True)
 

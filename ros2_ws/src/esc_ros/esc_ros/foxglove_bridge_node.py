@@ -15,7 +15,8 @@ Off the stack's critical path by construction: the subscriptions are best-effort
 reliable writer never waits for this node, neither in a step nor in the plant's
 end-of-run wait for acknowledgements), keep-last ``depth``, taken in one pass every
 ``poll_period_s`` (50 wake-ups a second, not one per message), optionally decimated; the
-process lowers its own CPU priority to niceness 10 (NICENESS); each client has its own bounded
+process lowers its own CPU priority to niceness 10 (NICENESS), the SDK's sending threads
+run at SCHED_IDLE (foxglove_server); each client has its own bounded
 queue in the SDK (``message_backlog``, the oldest message is dropped when it is full), so
 a slow client loses messages and a vanished one is just gone: neither holds the bus.
 Clients may connect, leave and come back at any time.

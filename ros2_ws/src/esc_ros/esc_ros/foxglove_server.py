@@ -14,11 +14,17 @@ hands over the bytes.
 from collections.abc import Callable
 import os
 import threading
+import time
 
 import foxglove
 from foxglove.websocket import Capability
 
 from esc_ros.bridge_topics import BridgeTopic
+
+#: s a client's subscriptions must be unchanged before it counts as a ready viewer
+VIEWER_SETTLE_S = 0.5
+#: s the server lingers at close while a client reads, so its queue goes out
+CLOSE_LINGER_S = 0.5
 
 
 def own_threads() -> set[int]:
@@ -61,8 +67,9 @@ class LiveServer:
     """``serve(topic, type)`` gives the function to call with each received CDR message;
     ``close()`` stops the server. A port in use raises ValueError naming it (what to do
     next included); ``port`` 0 takes any free port (``self.port`` says which). The log
-    says when a client starts and stops reading; ``viewer`` is set while some client
-    reads every channel."""
+    says when a client starts and stops reading; ``viewer_ready()`` says whether some
+    client reads (what a viewer such as Foxglove subscribes to: the topics its panels
+    use) and the SDK delivers to it."""
 
     def __init__(self, name: str, address: str, port: int, backlog: int, logger,
                  clock_topic: str, now_ns: Callable[[], int], parameter: str = 'port') -> None:
@@ -70,7 +77,9 @@ class LiveServer:
         self.now_ns = now_ns
         self.logger = logger
         self.reading: dict[int, int] = {}      # client id -> channels subscribed
-        self.viewer = threading.Event()
+        self._subscribed: dict[int, foxglove.Channel] = {}   # channel id -> channel read
+        self._last_subscribe = 0.0             # time.monotonic() of the last subscription
+        self._lock = threading.Lock()
         self.context = foxglove.Context()
         before = own_threads()
         try:
@@ -113,26 +122,43 @@ class LiveServer:
 
     def on_subscribe(self, client, channel) -> None:
         """(SDK thread) a client subscribed to a channel."""
-        self.reading[client.id] = self.reading.get(client.id, 0) + 1
-        if self.reading[client.id] == 1:
+        with self._lock:
+            self.reading[client.id] = self.reading.get(client.id, 0) + 1
+            first = self.reading[client.id] == 1
+            self._last_subscribe = time.monotonic()
+            self._subscribed.update((c.id(), c) for c in self.channels if c.id() == channel.id)
+        if first:
             self.logger.info(f'client {client.id} reading (first channel {channel.topic})')
-        if self.reading[client.id] >= len(self.channels):
-            self.viewer.set()
 
     def on_unsubscribe(self, client, channel) -> None:
         """(SDK thread) a client unsubscribed from a channel or left."""
-        self.reading[client.id] = self.reading.get(client.id, 1) - 1
-        if self.reading[client.id] <= 0:
-            self.reading.pop(client.id, None)
+        with self._lock:
+            self.reading[client.id] = self.reading.get(client.id, 1) - 1
+            gone = self.reading[client.id] <= 0
+            if gone:
+                self.reading.pop(client.id, None)
+        if gone:
             self.logger.info(f'client {client.id} stopped reading')
-        if not any(n >= len(self.channels) for n in self.reading.values()):
-            self.viewer.clear()
+
+    def viewer_ready(self, settle_s: float = VIEWER_SETTLE_S) -> bool:
+        """A client reads, its last subscription is ``settle_s`` old (a viewer subscribes
+        to its panels' topics in one go) and the SDK delivers every channel subscribed
+        (it registers the client a moment after telling us)."""
+        with self._lock:
+            if not self.reading or time.monotonic() - self._last_subscribe < settle_s:
+                return False
+            read = [c for c in self._subscribed.values() if c.has_sinks()]
+            return bool(read) and len(read) == len(self._subscribed)
 
     def counts(self) -> dict[str, str]:
         """Messages served / received per topic."""
         return {name: f'{t.sent}/{t.received}' for name, t in self.served.items()}
 
-    def close(self) -> None:
+    def close(self, linger_s: float = CLOSE_LINGER_S) -> None:
+        """Stop serving: while a client reads, first ``linger_s`` for the SDK to send what
+        its queue holds (stopping the server drops it), then close every channel."""
+        if self.reading:
+            time.sleep(linger_s)
         for channel in self.channels:
             channel.close()
         self.server.stop()

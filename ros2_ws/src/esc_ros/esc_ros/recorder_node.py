@@ -77,7 +77,7 @@ class RecorderNode(Node):
         self.resolved = {t: self.resolve_topic_name(t) for t in self.selected}
         self.live = self._live_server()
         self._views = {name: self.live.serve(name, self.selected[t], self.view_every)
-                       for t, name in self.resolved.items()} if self.live else {}
+                       for t, name in self.resolved.items()} if self.live is not None else {}
         if self.live is not None:
             self._wait_for_viewer(stop)
         self.run_id = 0
@@ -112,9 +112,9 @@ class RecorderNode(Node):
                                   'each topic (the bag keeps every one)', 1, 1000)
         self.viewer_wait_s = declare(
             self, 'foxglove_wait_s', 0.0,
-            'live view: wait this long (wall s) for a client reading every topic before '
-            'subscribing, so it sees the run from step 0 (the plant waits for the recorder; '
-            "keep it below the plant's discovery_timeout_s)", 0.0, 3600.0)
+            'live view: wait at most this long (wall s; 0: no wait) for a reading client '
+            'before subscribing, so it sees the run from step 0 (the plant waits for the '
+            "recorder; keep it below the plant's discovery_timeout_s)", 0.0, 3600.0)
         if port < 0:
             return None
         live = LiveServer(f'esc_stack {self.get_namespace()} (recorder)', address, port, backlog,
@@ -129,10 +129,12 @@ class RecorderNode(Node):
             return
         self.get_logger().info(f'waiting up to {self.viewer_wait_s:g} s for a viewer')
         deadline = time.monotonic() + self.viewer_wait_s
-        while not self.live.viewer.wait(0.05) and time.monotonic() < deadline and not stop.set:
-            pass
-        if not self.live.viewer.is_set():
-            self.get_logger().warn('no viewer reads every topic yet: recording anyway')
+        while not self.live.viewer_ready() and time.monotonic() < deadline:
+            if stop.set:
+                return
+            time.sleep(0.05)
+        if not self.live.viewer_ready():
+            self.get_logger().warn(f'no viewer after {self.viewer_wait_s:g} s: recording anyway')
 
     def _open(self, output: str) -> BagWriter:
         if not output:
@@ -194,14 +196,14 @@ class RecorderNode(Node):
     def _on_message(self, topic: str, data: bytes) -> None:
         self._last_message = time.monotonic()
         view = self._views.get(topic)
-        if view is not None:
-            view(data)
         if self.bag is None:
             self.between_runs += 1
             self.get_logger().warn(f'{self.between_runs} message(s) between runs (no bag open), '
                                    f'latest on {topic}: not recorded', throttle_duration_sec=1.0)
-            return
-        self.bag.write(topic, data)
+        else:
+            self.bag.write(topic, data)
+        if view is not None:
+            view(data)
 
     def finish(self, executor: SingleThreadedExecutor) -> None:
         """Take everything still queued (until drain_s without a message, at most
