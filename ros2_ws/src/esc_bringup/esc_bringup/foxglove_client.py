@@ -4,11 +4,9 @@ what the server advertises, subscribes to every channel and stores each message 
 
 Behaviours a viewer can have: ``read=True`` reads everything; ``read=False`` subscribes
 and then never reads (the socket backs up: the server must drop, not wait);
-``leave_after_s`` closes the connection that long after the first message, and with
-``come_back_after_s`` it connects again that long after (a viewer that blinks: the
-benchmark compares the stack's pace while it reads with its pace between, ``reading``
-holding each reading period's wall-clock span); ``niceness`` lowers the client
-thread's CPU priority (Linux: per thread).
+``leave_after_s`` closes the connection that long after the first message;
+``niceness`` lowers the client thread's CPU priority (Linux: per thread).
+``CountingViewer`` is the benchmark's lean reader, which can also come back.
 
 Frames (Foxglove WebSocket protocol, subprotocol ``foxglove.sdk.v1``): JSON text for
 control (``serverInfo``, ``advertise``, ...), binary for data: opcode 1 = message data
@@ -53,13 +51,10 @@ class FoxgloveClient:
     """``with FoxgloveClient(port) as client: ...; client.received``."""
 
     def __init__(self, port: int, read: bool = True, leave_after_s: float | None = None,
-                 connect_timeout_s: float = 30.0, niceness: int = 0,
-                 come_back_after_s: float | None = None) -> None:
+                 connect_timeout_s: float = 30.0, niceness: int = 0) -> None:
         self.url = f'ws://127.0.0.1:{port}'
         self.read = read
         self.leave_after_s = leave_after_s
-        self.come_back_after_s = come_back_after_s
-        self.reading: list[tuple[float, float]] = []   # (first message, left), time.time()
         self.connect_timeout_s = connect_timeout_s
         self.received = Received()
         self.subscribed = threading.Event()       # set once a subscribe op went out
@@ -91,10 +86,7 @@ class FoxgloveClient:
                 async with websockets.connect(self.url, subprotocols=[SUBPROTOCOL],
                                               max_size=None) as ws:
                     await self._session(ws)
-                if self.come_back_after_s is None or self._stop.is_set():
-                    return
-                await asyncio.sleep(self.come_back_after_s)
-                deadline = time.monotonic() + self.connect_timeout_s
+                return
             except OSError as err:
                 if time.monotonic() > deadline:
                     self.received.error = f'no server at {self.url}: {err}'
@@ -120,7 +112,6 @@ class FoxgloveClient:
                         (self.received.channels[subscription]['topic'], log_time, bytes(frame[13:])))
                     if self._first_message is None:
                         self._first_message = time.monotonic()
-                        self._first_wall = time.time()
                 elif frame[0] == TIME:
                     self.received.times.append(struct.unpack_from('<Q', frame, 1)[0])
         except websockets.ConnectionClosed:
@@ -136,8 +127,6 @@ class FoxgloveClient:
                     and time.monotonic() - self._first_message > self.leave_after_s:
                 break
             await asyncio.sleep(0.02)
-        if self._first_message is not None:
-            self.reading.append((self._first_wall, time.time()))
         await ws.close()
 
     async def _control(self, ws, op: dict) -> None:
@@ -164,8 +153,10 @@ class FoxgloveClient:
 class CountingViewer:
     """A lean reading viewer for the benchmark (``websockets.sync``, a thread): subscribes
     to every channel and counts each message frame without keeping it, so what it costs
-    this machine is little more than receiving; ``leave_after_s`` / ``come_back_after_s``
-    and ``reading`` as in FoxgloveClient. ``with CountingViewer(port) as v: ...; v.frames``."""
+    this machine is little more than receiving; ``leave_after_s`` as in FoxgloveClient,
+    ``come_back_after_s`` connects again that long after leaving (a viewer that blinks),
+    ``reading`` holds each reading period's (first message, left) in time.time().
+    ``with CountingViewer(port) as v: ...; v.frames``."""
 
     def __init__(self, port: int, leave_after_s: float | None = None,
                  come_back_after_s: float | None = None, niceness: int = 0,
