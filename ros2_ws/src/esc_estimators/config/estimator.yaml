@@ -10,6 +10,7 @@ estimator:
     speed_gain_braked: 2.0
     free_wheel_pressure: 200000.0
     free_wheel_slip: 0.03
+    free_wheel_acceleration: 15.0  # m/s^2: beyond what the road lets a car do (1.5 g)
     free_wheel_drive_slip: 0.00118  # 46 N m per driven wheel on the sedan (the former 100 N m at engine x ratio)
     lateral_gain: 5.0
     linear_utilisation: 0.5

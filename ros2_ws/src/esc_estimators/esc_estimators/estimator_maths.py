@@ -73,20 +73,25 @@ def wheel_speed_estimates(wheel_speed: np.ndarray, wheel_radius: float, vy: floa
 
 @njit
 def corrected_speed(vx: float, vy: float, dt: float, ax: float, r: float, wheel_vx: np.ndarray,
-                    free_torque: np.ndarray, brake_pressure: np.ndarray, believed: np.ndarray,
-                    fx: np.ndarray, fz: np.ndarray, static_fz: np.ndarray, fy_front: float,
-                    fy_rear: float, mu: float, c_x: float, free_pressure: float,
-                    free_slip: float, linear_utilisation: float, gain_free: float,
-                    gain_braked: float) -> float:
+                    wheel_acc: np.ndarray, free_torque: np.ndarray, brake_pressure: np.ndarray,
+                    believed: np.ndarray, fx: np.ndarray, fz: np.ndarray, static_fz: np.ndarray,
+                    fy_front: float, fy_rear: float, mu: float, c_x: float, free_pressure: float,
+                    free_slip: float, free_acceleration: float, linear_utilisation: float,
+                    gain_free: float, gain_braked: float) -> float:
     """v_x from a_x integration corrected by the believed wheels: the free-rolling ones
     (``free_torque``: drive torque small enough, no pressure, small slip); else the braked
     ones in the linear range, each corrected by its slip kappa = F_x / C_x(F_z); else only
-    the fastest may pull v_x up."""
+    the fastest may pull v_x up. A free wheel (no pressure, no drive torque, its
+    ``wheel_acc`` R w' within ``free_acceleration``: not spinning up after a lock) has no
+    slip: if two or more such wheels agree with each other within ``free_slip`` of their
+    median but not with the prediction, the prediction is what is wrong (an a_x fault the
+    monitor cannot see while every wheel is braked) and they correct it."""
     predicted = vx + dt * (ax + r * vy)
     denominator = max(abs(predicted), V_MIN)
-    n_free = n_linear = n_believed = 0
+    n_free = n_linear = n_believed = n_idle = 0
     sum_free = sum_linear = 0.0
     fastest = -math.inf
+    idle = np.empty(4)
     for i in range(4):
         slip = (wheel_vx[i] - predicted) / denominator
         kappa = brush_tire.linear_slip_ratio(fx[i], c_x, fz[i], static_fz[i])
@@ -96,12 +101,24 @@ def corrected_speed(vx: float, vy: float, dt: float, ax: float, r: float, wheel_
             continue
         n_believed += 1
         fastest = max(fastest, wheel_vx[i])
-        if brake_pressure[i] < free_pressure and free_torque[i] and abs(slip) < free_slip:
-            n_free += 1
-            sum_free += wheel_vx[i]
+        if brake_pressure[i] < free_pressure and free_torque[i]:
+            if abs(slip) < free_slip:
+                n_free += 1
+                sum_free += wheel_vx[i]
+            if abs(wheel_acc[i]) <= free_acceleration:
+                idle[n_idle] = wheel_vx[i]
+                n_idle += 1
         if math.hypot(fx[i], fy) < linear_utilisation * mu * fz[i] and abs(slip - kappa) < free_slip:
             n_linear += 1
             sum_linear += wheel_vx[i] / (1.0 + kappa)
+    if n_free == 0 and n_idle >= 2:
+        middle = np.median(idle[:n_idle])
+        for i in range(n_idle):
+            if abs(idle[i] - middle) < free_slip * max(abs(middle), V_MIN):
+                n_free += 1
+                sum_free += idle[i]
+        if n_free < 2:
+            n_free, sum_free = 0, 0.0
     if n_free:
         target, gain = sum_free / n_free, gain_free
     elif n_linear:
@@ -110,6 +127,13 @@ def corrected_speed(vx: float, vy: float, dt: float, ax: float, r: float, wheel_
         target = max(fastest, predicted) if n_believed else predicted
         gain = gain_braked
     return predicted + min(gain * dt, 1.0) * (target - predicted)
+
+
+def wheel_force_ax(delta: float, fx: np.ndarray, fy_front: float, mass: float) -> float:
+    """a_x the wheel forces make (body frame, no drag or rolling resistance):
+    m a_x = (F_xFL + F_xFR) cos delta - F_yf sin delta + F_xRL + F_xRR."""
+    return ((fx[0] + fx[1]) * math.cos(delta) - fy_front * math.sin(delta)
+            + fx[2] + fx[3]) / mass
 
 
 @njit

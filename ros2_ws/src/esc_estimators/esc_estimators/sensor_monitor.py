@@ -20,10 +20,17 @@ Every signal of a SensorSample is checked before the estimator believes it:
      median of the other three by more than ``wheel_tolerance`` times it, while the other
      three agree among themselves, and which is not braked or driven (a braked or
      driven wheel may legitimately slip).
-   - a_x against the derivative of the free-rolling wheels' speed.
+   - a_x against the derivative of the free-rolling wheels' speed; where fewer than two
+     wheels roll free or the car corners (every wheel braked, an ESC intervention), against
+     the wheel forces instead: m a_x = (F_xFL + F_xFR) cos delta - F_yf sin delta + F_xRL
+     + F_xRR, with F_x,i from the wheel dynamics (the estimator's previous step, whose
+     wheel speeds, pressures and engine torque were all believed). That balance leaves out
+     drag and rolling resistance: 0.2-0.4 m/s^2 on the shipped runs of both cars (0.9
+     m/s^2 under ABS cycling on split mu), well inside the tolerance.
    Smallest detectable faults (defaults): yaw rate off by 0.1 rad/s + 20 %; a_y off by
-   2.5 m/s^2 when steady; a wheel speed off by 25 % when free; a_x off by 2.5 m/s^2 when
-   two wheels roll free; any step change beyond the rate limits in one sample.
+   2.5 m/s^2 when steady; a wheel speed off by 25 % when free; a_x off by 2.5 m/s^2
+   (against the free wheels or the wheel forces); any step change beyond the rate limits in
+   one sample.
 3. **Debounce**: a channel that failed is *faulty* until it has been plausible again,
    every check passing, for ``dequalification_s``; after a cross-check fault that means
    samples in which the cross-check ran (its references available) and agreed, or, when
@@ -41,8 +48,8 @@ What replaces a faulty channel (the estimator never uses a flagged value):
   based substitute would integrate the estimator's own v_y rate and diverge), then
   passive (INVALID).
 - ``ay``: substituted by the tire-model lateral acceleration (estimator's own forces).
-- ``ax``: substituted by the derivative of the free wheels' speed, else held (at
-  most ``hold_max_s``, then 0).
+- ``ax``: substituted by the derivative of the free wheels' speed, else by the wheel
+  forces' a_x (above), else held (at most ``hold_max_s``, then 0).
 - ``wheel_speed[i]``: substituted by the speed the wheel would have rolling free at the
   estimated v_x (no slip); excluded from the v_x correction.
 - ``brake_pressure[i]``: substituted by the master-cylinder pressure.
@@ -189,6 +196,7 @@ class SensorMonitor:
         self.wheel_yaw_rate: float | None = None   # r from the wheels in the last check
         self._fz = self._static_fz
         self._mu = vehicle.mu_prior
+        self._model_ax: float | None = None    # the estimator's wheel-force a_x (last step)
         self._yaw_out: float | None = None      # the yaw rate handed on last step
         self._steer_gradient = vehicle.mass * (
             vehicle.lr / vehicle.cornering_stiffness_front
@@ -209,12 +217,15 @@ class SensorMonitor:
 
     # ---- per step ------------------------------------------------------------------------
     def check(self, s: SensorSample, vx: float | None, yaw_acceleration: float,
-              model_ay: float | None, mu: float, fz: np.ndarray | None = None) -> MonitorResult:
+              model_ay: float | None, mu: float, fz: np.ndarray | None = None,
+              model_ax: float | None = None) -> MonitorResult:
         """Check sample ``s`` given the estimator's previous v_x, r_dot, its tire-model
-        a_y (None before the first step), the identified mu and its wheel loads (None:
-        static); return the believed sample."""
+        a_y (None before the first step), the identified mu, its wheel loads (None:
+        static) and its wheel-force a_x (None: its inputs were not all believed); return the
+        believed sample."""
         self._fz = self._static_fz if fz is None else np.asarray(fz, dtype=float)
         self._mu = mu
+        self._model_ax = model_ax
         self.wheel_yaw_rate = None
         x = self._values(s)
         values = dict(zip(SIGNALS, x.tolist(), strict=True))
@@ -283,7 +294,9 @@ class SensorMonitor:
             delta = values['steering_wheel_angle'] / v.steering_ratio
             r_model = vx * delta / (v.wheelbase + self._steer_gradient * vx * vx)
             test('steering_wheel_angle', abs(r - r_model) > tol + cfg.yaw_rate_tolerance)
-        self._wheel_checks(values, failures, ref, vx, test)
+        if not self._wheel_checks(values, failures, ref, vx, test) and not failures['ax'] \
+                and self._forces_believed(ref):
+            test('ax', abs(values['ax'] - self._model_ax) > cfg.longitudinal_tolerance)
         for name in SIGNALS:
             sig = self.signals[name]
             if name in suspects:
@@ -309,6 +322,12 @@ class SensorMonitor:
         else:
             self._steady_since = None
         return self._steady_since is not None and s.time - self._steady_since >= STEADY_S - 1e-9
+
+    def _forces_believed(self, good: dict[str, bool]) -> bool:
+        """The wheel-force a_x may serve as a reference: the estimator gave one and the
+        signals it comes from (wheel speeds, pressures, engine torque) are believed now."""
+        return self._model_ax is not None and good['engine_torque'] \
+            and all(good[n] for n in WHEEL_SPEEDS) and all(good[n] for n in PRESSURES)
 
     def _wheel_torques(self, values: dict[str, float], signed: bool = False) -> np.ndarray:
         """N m at each wheel from the given (checked or believed) values: drive plus brake
@@ -345,9 +364,9 @@ class SensorMonitor:
         return None if math.isnan(r) else r
 
     def _wheel_checks(self, values: dict[str, float], failures: dict[str, str],
-                      ref: dict[str, bool], vx: float, test: Callable[[str, bool], None]) -> None:
+                      ref: dict[str, bool], vx: float, test: Callable[[str, bool], None]) -> bool:
         """Each free wheel against the other three; a_x against the free wheels' speed
-        derivative (``test(name, fails)`` records the outcome)."""
+        derivative (``test(name, fails)`` records the outcome); True if a_x was tested."""
         cfg, rw = self.cfg, self.v.wheel_radius
         speeds = np.array([values[name] for name in WHEEL_SPEEDS]) * rw
         free = self._free_wheels(values, ref)
@@ -371,9 +390,12 @@ class SensorMonitor:
                 self._wheel_acc += 0.2 * (raw - self._wheel_acc)
                 if not failures['ax'] and ref['yaw_rate'] and abs(values['yaw_rate']) * vx < 0.3 * GRAVITY:
                     test('ax', abs(values['ax'] - self._wheel_acc) > cfg.longitudinal_tolerance)
+                    self._wheel_ref_speed = mean
+                    return True
             self._wheel_ref_speed = mean
         else:
             self._wheel_ref_speed = None
+        return False
 
     def _debounce(self, index: int, name: str, reason: str, x: float, t: float,
                   confirmed: bool) -> None:
@@ -473,7 +495,12 @@ class SensorMonitor:
                 out['ay'] = model_ay
         if not good['ax']:
             held = self._held('ax', s.time)
-            out['ax'] = self._wheel_acc if self._wheel_ref_speed is not None else (held or 0.0)
+            if self._wheel_ref_speed is not None:
+                out['ax'] = self._wheel_acc
+            elif self._forces_believed(good):
+                out['ax'] = self._model_ax
+            else:
+                out['ax'] = held or 0.0
         believed = SensorSample(
             step=s.step, time=s.time, steering_wheel_angle=out['steering_wheel_angle'],
             wheel_speed=np.array([out[f'wheel_speed[{i}]'] for i in range(4)]),

@@ -61,6 +61,9 @@ STRAIGHT_AY, STRAIGHT_YAW_RATE = 0.3, 0.01   # m/s^2, rad/s: driving straight, v
 NOISE_SIGMAS = 3.0        # a sensor reading within offset + 3 sigma of zero may be zero
 LATERAL_INPUTS = BIT['ay'] | BIT['yaw_rate']   # a new fault of these re-initialises v_y
 WHEEL_SPEED_BITS = tuple(BIT[f'wheel_speed[{i}]'] for i in range(4))
+#: what the wheel forces F_x,i come from (the monitor's wheel-force a_x needs them believed)
+FORCE_INPUTS = BIT['engine_torque'] | sum(
+    BIT[f'{name}[{i}]'] for name in ('wheel_speed', 'brake_pressure') for i in range(4))
 TRUSTED_WEIGHT = 0.5      # the model observer counts towards convergence only from this weight
 
 
@@ -74,6 +77,9 @@ class EstimatorConfig(MonitorConfig):
     free_wheel_pressure: float = spec('wheel pressure below which a wheel counts as free, Pa',
                                       0.0, 5e6)
     free_wheel_slip: float = spec('|slip| below which a wheel may correct v_x', 0.0, 0.5)
+    free_wheel_acceleration: float = spec('|R w\'| above which a wheel without pressure or '
+                                          'drive torque is spinning up after a lock, not rolling '
+                                          'free, m/s^2', 0.0, 1000.0)
     free_wheel_drive_slip: float = spec('a driven wheel counts as free while its drive torque '
                                         'would make at most this slip, T / (R C_x)', 0.0, 0.1)
     lateral_gain: float = spec('v_y correction gain of the tire-model observer, 1/s', 0.0, 100.0)
@@ -128,6 +134,7 @@ class VehicleStateEstimator:
         self._trust = 0.0                 # s of trusted model observer since (re)init
         self._init_vy = True
         self._model_ay: float | None = None
+        self._model_ax: float | None = None
         self._rdot = 0.0
         self._fz: np.ndarray | None = None
         self._faulty = 0
@@ -158,6 +165,7 @@ class VehicleStateEstimator:
         self._trust = 0.0
         self._init_vy = True
         self._model_ay = None
+        self._model_ax = None
         self._rdot = 0.0
         self._fz = None
         self._faulty = 0
@@ -170,7 +178,7 @@ class VehicleStateEstimator:
     def update(self, raw: SensorSample, tires: TireEstimate) -> StateEstimate:
         v, cfg, dt = self.v, self.cfg, self.cfg.period
         checked = self.monitor.check(raw, self.vx, self._rdot, self._model_ay, tires.mu,
-                                     self._fz)
+                                     self._fz, self._model_ax)
         if checked.passive:
             # keep a v_x (the monitor's cross-checks need it) from the wheels; v_y restarts
             wheels = np.asarray(checked.sample.wheel_speed, dtype=float)
@@ -178,6 +186,7 @@ class VehicleStateEstimator:
             if self.vx is not None and wheels.size:
                 self.vx = float(np.median(wheels)) * self.v.wheel_radius
             self._restart_lateral()
+            self._model_ax = None
             return self._invalid(raw, f'sensor fault, passive: {checked.passive}', checked)
         s = checked.sample
         new = checked.faulty & ~self._faulty & LATERAL_INPUTS
@@ -272,6 +281,8 @@ class VehicleStateEstimator:
         self._model_ay = maths.tire_model_ay(delta, fx, fz, slip_ratio, slip_angle,
                                              v.longitudinal_stiffness, tires.c_front,
                                              tires.c_rear, tires.mu, v.mass)
+        self._model_ax = None if checked.faulty & FORCE_INPUTS \
+            else maths.wheel_force_ax(delta, fx, fy_front, v.mass)
         return StateEstimate(
             step=s.step, time=s.time, status=status, status_reason=reason, vx=vx, vy=self.vy,
             beta=beta, beta_dot=beta_dot, yaw_rate=r, yaw_acceleration=rdot, ax=ax, ay=ay,
@@ -303,11 +314,11 @@ class VehicleStateEstimator:
         torque_free = wheel_torque <= cfg.free_wheel_drive_slip * v.wheel_radius \
             * v.longitudinal_stiffness
         self.vx = maths.corrected_speed(
-            self.vx, self.vy, cfg.period, ax, r, wheel_vx, torque_free, brake_pressure, believed,
-            fx, fz, self._static_fz,
+            self.vx, self.vy, cfg.period, ax, r, wheel_vx, self._wheel_acc * v.wheel_radius,
+            torque_free, brake_pressure, believed, fx, fz, self._static_fz,
             fy_axles[0], fy_axles[1], mu, v.longitudinal_stiffness, cfg.free_wheel_pressure,
-            cfg.free_wheel_slip, cfg.linear_utilisation, cfg.speed_gain_free,
-            cfg.speed_gain_braked)
+            cfg.free_wheel_slip, cfg.free_wheel_acceleration, cfg.linear_utilisation,
+            cfg.speed_gain_free, cfg.speed_gain_braked)
         return self.vx
 
     def _invalid(self, s: SensorSample, reason: str, checked: MonitorResult) -> StateEstimate:
