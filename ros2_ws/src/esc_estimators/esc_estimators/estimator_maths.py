@@ -81,16 +81,17 @@ def corrected_speed(vx: float, vy: float, dt: float, ax: float, r: float, wheel_
     """v_x from a_x integration corrected by the believed wheels: the free-rolling ones
     (``free_torque``: drive torque small enough, no pressure, small slip); else the braked
     ones in the linear range, each corrected by its slip kappa = F_x / C_x(F_z); else only
-    the fastest may pull v_x up. A free wheel (no pressure, no drive torque, its
-    ``wheel_acc`` R w' within ``free_acceleration``: not spinning up after a lock) has no
-    slip: if two or more such wheels agree with each other within ``free_slip`` of their
-    median but not with the prediction, the prediction is what is wrong (an a_x fault the
-    monitor cannot see while every wheel is braked) and they correct it."""
+    the second-fastest may pull v_x up (a braked wheel is slower than the car; the second,
+    so that one faulty wheel speed reading high cannot drag v_x up). A free wheel (no
+    pressure, no drive torque, its ``wheel_acc`` R w' within ``free_acceleration``: not
+    spinning up after a lock) has no slip: if two or more such wheels agree with each
+    other within ``free_slip`` of their median but not with the prediction, the prediction
+    is what is wrong (an a_x error the monitor could not see) and they correct it."""
     predicted = vx + dt * (ax + r * vy)
     denominator = max(abs(predicted), V_MIN)
     n_free = n_linear = n_believed = n_idle = 0
     sum_free = sum_linear = 0.0
-    fastest = -math.inf
+    fastest = second = -math.inf
     idle = np.empty(4)
     for i in range(4):
         slip = (wheel_vx[i] - predicted) / denominator
@@ -100,7 +101,10 @@ def corrected_speed(vx: float, vy: float, dt: float, ax: float, r: float, wheel_
         if not believed[i]:
             continue
         n_believed += 1
-        fastest = max(fastest, wheel_vx[i])
+        if wheel_vx[i] > fastest:
+            fastest, second = wheel_vx[i], fastest
+        elif wheel_vx[i] > second:
+            second = wheel_vx[i]
         if brake_pressure[i] < free_pressure and free_torque[i]:
             if abs(slip) < free_slip:
                 n_free += 1
@@ -124,7 +128,7 @@ def corrected_speed(vx: float, vy: float, dt: float, ax: float, r: float, wheel_
     elif n_linear:
         target, gain = sum_linear / n_linear, gain_braked
     else:
-        target = max(fastest, predicted) if n_believed else predicted
+        target = max(second, predicted) if n_believed >= 2 else predicted
         gain = gain_braked
     return predicted + min(gain * dt, 1.0) * (target - predicted)
 
