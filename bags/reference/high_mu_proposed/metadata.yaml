@@ -4,16 +4,17 @@ rosbag2_bagfile_information:
   custom_data:
     namespace: /
     recorder: esc_ros/recorder
+    run_id: '0'
   duration:
     nanoseconds: 8000000000
   files:
   - duration:
       nanoseconds: 8000000000
-    message_count: 3294
+    message_count: 3665
     path: high_mu_proposed.mcap
     starting_time:
       nanoseconds_since_epoch: 0
-  message_count: 3294
+  message_count: 3665
   relative_file_paths:
   - high_mu_proposed.mcap
   ros_distro: jazzy
@@ -30,7 +31,7 @@ rosbag2_bagfile_information:
           nsec: 4294967295
           sec: 2147483647
         depth: 100
-        durability: volatile
+        durability: transient_local
         history: keep_last
         lifespan:
           nsec: 4294967295
@@ -52,7 +53,7 @@ rosbag2_bagfile_information:
           nsec: 4294967295
           sec: 2147483647
         depth: 100
-        durability: volatile
+        durability: transient_local
         history: keep_last
         lifespan:
           nsec: 4294967295
@@ -74,7 +75,7 @@ rosbag2_bagfile_information:
           nsec: 4294967295
           sec: 2147483647
         depth: 100
-        durability: volatile
+        durability: transient_local
         history: keep_last
         lifespan:
           nsec: 4294967295
@@ -89,6 +90,28 @@ rosbag2_bagfile_information:
       type_description_hash: RIHS01_4a67d1054e6c56c24a5a3d36b2e2de1747684c6ef3fa25ea95c48845bab2db9c
   - message_count: 401
     topic_metadata:
+      name: /esc/plant/pose
+      offered_qos_profiles:
+      - avoid_ros_namespace_conventions: false
+        deadline:
+          nsec: 4294967295
+          sec: 2147483647
+        depth: 100
+        durability: transient_local
+        history: keep_last
+        lifespan:
+          nsec: 4294967295
+          sec: 2147483647
+        liveliness: automatic
+        liveliness_lease_duration:
+          nsec: 4294967295
+          sec: 2147483647
+        reliability: reliable
+      serialization_format: cdr
+      type: geometry_msgs/msg/PoseStamped
+      type_description_hash: RIHS01_10f3786d7d40fd2b54367835614bff85d4ad3b5dab62bf8bca0cc232d73b4cd8
+  - message_count: 401
+    topic_metadata:
       name: /esc/vehicle_state
       offered_qos_profiles:
       - avoid_ros_namespace_conventions: false
@@ -96,7 +119,7 @@ rosbag2_bagfile_information:
           nsec: 4294967295
           sec: 2147483647
         depth: 100
-        durability: volatile
+        durability: transient_local
         history: keep_last
         lifespan:
           nsec: 4294967295
@@ -118,7 +141,7 @@ rosbag2_bagfile_information:
           nsec: 4294967295
           sec: 2147483647
         depth: 100
-        durability: volatile
+        durability: transient_local
         history: keep_last
         lifespan:
           nsec: 4294967295
@@ -140,7 +163,7 @@ rosbag2_bagfile_information:
           nsec: 4294967295
           sec: 2147483647
         depth: 100
-        durability: volatile
+        durability: transient_local
         history: keep_last
         lifespan:
           nsec: 4294967295
@@ -162,7 +185,7 @@ rosbag2_bagfile_information:
           nsec: 4294967295
           sec: 2147483647
         depth: 100
-        durability: volatile
+        durability: transient_local
         history: keep_last
         lifespan:
           nsec: 4294967295
@@ -184,7 +207,7 @@ rosbag2_bagfile_information:
           nsec: 4294967295
           sec: 2147483647
         depth: 100
-        durability: volatile
+        durability: transient_local
         history: keep_last
         lifespan:
           nsec: 4294967295
@@ -197,7 +220,7 @@ rosbag2_bagfile_information:
       serialization_format: cdr
       type: esc_interfaces/msg/BrakeCommand
       type_description_hash: RIHS01_566ec32a00cabec49d7eb472b4e57f7f23462269aa9607b8fada69be459a8f4d
-  - message_count: 86
+  - message_count: 56
     topic_metadata:
       name: /diagnostics
       offered_qos_profiles:
@@ -206,7 +229,7 @@ rosbag2_bagfile_information:
           nsec: 4294967295
           sec: 2147483647
         depth: 100
-        durability: volatile
+        durability: transient_local
         history: keep_last
         lifespan:
           nsec: 4294967295

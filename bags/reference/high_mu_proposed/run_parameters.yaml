@@ -6,31 +6,41 @@ variant: proposed
 mode: lockstep
 time_scale: 1.0
 ros_domain_id: 42
-git_commit: 08a2d75675301d537dc43501666c6168ae299fbf
-git_describe: 08a2d75
+run_id: 0
+started_by: process start
+git_commit: baa9bcd8a55968a1f25f3274a99a431cd546f4c3
+git_describe: baa9bcd
 nodes:
   recorder:
-    output: /tmp/tmp.CHhOHn1Hex/high_mu_proposed
+    output: /tmp/tmp.llhBswjNSM/high_mu_proposed
     strict_parameters: true
   estimator:
     use_sim_time: true
+    wait_for_readers: true
     strict_parameters: true
+    extra_readers: 0
     vehicle: d_class_sedan
     input_timeout_s: 0.5
   tire_identifier:
     use_sim_time: true
+    wait_for_readers: true
     strict_parameters: true
+    extra_readers: 0
     vehicle: d_class_sedan
     input_timeout_s: 0.5
   supervisor:
     use_sim_time: true
+    wait_for_readers: true
     strict_parameters: true
+    extra_readers: 0
     vehicle: d_class_sedan
     input_timeout_s: 0.5
     variant: proposed
   coordinator:
     use_sim_time: true
+    wait_for_readers: true
     strict_parameters: true
+    extra_readers: 0
     vehicle: d_class_sedan
     input_timeout_s: 0.5
   plant_sim:
@@ -40,31 +50,36 @@ nodes:
     time_scale: 1.0
     scenario_overrides: ''
     wait_for_controller: true
-    summary_path: /tmp/run_stack_tny3y9a2/plant_summary.json
+    summary_path: /tmp/run_stack_jhx5zr4t/plant_summary_0.json
+    keep_alive: true
+    reset_nodes:
+    - estimator
+    - tire_identifier
+    - supervisor
+    - coordinator
+    - recorder
     wait_for_subscribers: 3
     strict_parameters: true
-exit_codes:
-  estimator: 0
-  tire_identifier: 0
-  supervisor: 0
-  coordinator: 0
-  recorder: 0
-  plant_sim: 0
+    extra_readers: 0
 plant_summary:
+  run_id: 0
   scenario: paper_high_mu_turn_brake
   vehicle: d_class_sedan
   mode: lockstep
   faults: none
+  first_step_unix_s: 1797547879.092292
   steps: 401
   sim_time_s: 8.0
-  wall_time_s: 2.0768011069994827
-  real_time_factor: 3.852078069988236
+  wall_time_s: 1.4505067880018032
+  real_time_factor: 5.515313727708012
   published:
     /clock: 401
     esc/sensors: 401
     esc/plant/truth: 401
-    /diagnostics: 10
+    esc/plant/pose: 401
+    /diagnostics: 9
   unacknowledged_topics: []
+  end_of_run_ack_wait_s: 0.10531946599803632
   lockstep_timeouts: 0
   deadline_misses: 0
   stale_fallbacks: 0
@@ -72,4 +87,4 @@ plant_summary:
   rejected_commands: 0
   safe_state_steps: 0
   invalid_brake_targets: 0
-  sample_publish_ms_mean: 1.0451725760177304
+  sample_publish_ms_mean: 1.3893189300001167
