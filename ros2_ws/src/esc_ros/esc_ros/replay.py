@@ -34,6 +34,8 @@ import sys
 import time
 
 from mcap.exceptions import McapError
+from mcap.opcode import Opcode
+from mcap.reader import make_reader
 from mcap.stream_reader import StreamReader
 import rclpy
 from rclpy.duration import Duration
@@ -83,14 +85,31 @@ def damaged(path: Path | str, bag: str, reason: str) -> BagError:
 
 def check_files(bag: str, files: list[Path]) -> None:
     """Read every record of every MCAP file, checking the chunk and data-section CRCs
-    where the writer stored them (a flipped bit in a compressed chunk is found here)."""
+    where the writer stored them (a flipped bit in a compressed chunk is found here), and
+    every chunk's record length against the summary's chunk index (a flipped bit in a
+    length can otherwise skip, unnoticed, to a record boundary further on)."""
     for path in files:
         try:
             with path.open('rb') as f:
                 for _ in StreamReader(f, skip_magic=False, validate_crcs=True).records:
                     pass
+                f.seek(0)
+                check_chunk_lengths(f)
         except DAMAGE as err:
             raise damaged(path, bag, f'{type(err).__name__}: {err}') from err
+
+
+def check_chunk_lengths(f) -> None:
+    """ValueError if a chunk record's opcode or length disagrees with the chunk index
+    (whose chunk_length counts the opcode and the 8-byte length too)."""
+    summary = make_reader(f).get_summary()
+    for chunk in summary.chunk_indexes if summary is not None else ():
+        f.seek(chunk.chunk_start_offset)
+        head = f.read(9)
+        if len(head) < 9 or head[0] != Opcode.CHUNK \
+                or int.from_bytes(head[1:], 'little') != chunk.chunk_length - 9:
+            raise ValueError(f'the chunk at byte {chunk.chunk_start_offset} does not match the '
+                             'summary\'s chunk index')
 
 
 def check_message(topic: str, log_time: int, data: bytes, decode: type | None) -> None:

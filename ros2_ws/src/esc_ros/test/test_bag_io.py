@@ -17,6 +17,7 @@ from rosbags.rosbag2 import StoragePlugin, Writer
 from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 import yaml
 
+from esc_common import topics
 from esc_ros import bag_io
 from esc_ros.bag_io import (
     FLUSH_AGE_S,
@@ -213,7 +214,8 @@ def test_the_committed_reference_bag_still_reads():
     counts = topic_counts(REFERENCE)
     assert counts == json.loads((REFERENCE / 'recorder_counts.json').read_text())
     assert all(n == 401 for topic, n in counts.items() if topic != '/diagnostics')
-    assert len(counts) == 9 and counts['/diagnostics'] > 0
+    assert set(counts) == {topics.absolute(t) for t in topics.STACK_TOPICS} \
+        and counts['/diagnostics'] > 0
     assert {m.split(' ')[0] for m in definition_mismatches(REFERENCE)} <= set(counts)   # hashes read
     steps = [m.step for _, _, m in read_messages(REFERENCE, ['/esc/plant/truth'])]
     assert steps == list(range(401))
