@@ -32,3 +32,5 @@ estimator:
     steady_yaw_acceleration: 1.0  # rad/s^2
     wheel_tolerance: 0.25
     longitudinal_tolerance: 2.5   # m/s^2
+    force_tolerance: 1.0          # m/s^2 (the balance leaves out drag: 0.2-0.4 m/s^2 measured)
+    force_tolerance_rel: 0.15     # brake-gain and mass errors scale with the braking

@@ -29,8 +29,8 @@ Every signal of a SensorSample is checked before the estimator believes it:
      m/s^2 under ABS cycling on split mu), well inside the tolerance.
    Smallest detectable faults (defaults): yaw rate off by 0.1 rad/s + 20 %; a_y off by
    2.5 m/s^2 when steady; a wheel speed off by 25 % when free; a_x off by 2.5 m/s^2
-   (against the free wheels or the wheel forces); any step change beyond the rate limits in
-   one sample.
+   against the free wheels, by 1 m/s^2 + 15 % against the wheel forces; any step change
+   beyond the rate limits in one sample.
 3. **Debounce**: a channel that failed is *faulty* until it has been plausible again,
    every check passing, for ``dequalification_s``; after a cross-check fault that means
    samples in which the cross-check ran (its references available) and agreed, or, when
@@ -113,7 +113,12 @@ class MonitorConfig:
                                           'quasi-steady, rad/s^2', 0.0, 100.0)
     wheel_tolerance: float = spec('relative wheel-speed disagreement that flags a free '
                                   'wheel', 0.0, 10.0)
-    longitudinal_tolerance: float = spec('a_x cross-check tolerance, m/s^2', 0.0, 100.0)
+    longitudinal_tolerance: float = spec('a_x cross-check tolerance against the free wheels, '
+                                         'm/s^2', 0.0, 100.0)
+    force_tolerance: float = spec('a_x cross-check tolerance against the wheel forces, '
+                                  'absolute part, m/s^2', 0.0, 100.0)
+    force_tolerance_rel: float = spec('the same, relative part (of the wheel forces\' a_x: '
+                                      'brake-gain and mass errors grow with it)', 0.0, 10.0)
 
 
 @dataclass
@@ -296,7 +301,8 @@ class SensorMonitor:
             test('steering_wheel_angle', abs(r - r_model) > tol + cfg.yaw_rate_tolerance)
         if not self._wheel_checks(values, failures, ref, vx, test) and not failures['ax'] \
                 and self._forces_believed(ref):
-            test('ax', abs(values['ax'] - self._model_ax) > cfg.longitudinal_tolerance)
+            test('ax', abs(values['ax'] - self._model_ax)
+                 > cfg.force_tolerance + cfg.force_tolerance_rel * abs(self._model_ax))
         for name in SIGNALS:
             sig = self.signals[name]
             if name in suspects:

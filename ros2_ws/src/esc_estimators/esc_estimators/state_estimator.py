@@ -29,6 +29,10 @@ again (v_x follows the wheels meanwhile; v_y restarts). The states are bounded: 
 outside [-1 m/s, top wheel speed] or a v_y beyond
 45 deg of side slip (or non-finite) is re-initialised from the wheels and the tire model.
 
+An a_x newly flagged by a cross-check re-initialises v_x from the wheels (it integrated
+the bad a_x until the flag; while every wheel is braked the wheels cannot pull it back,
+each looks slipping against it).
+
 Convergence: after (re)initialisation (start, bounds, or an a_y or yaw rate newly flagged
 by a cross-check, whose bad values the kinematic observer integrated until the flag) v_y starts from the
 tire-model observer when the least-utilised axle is below saturation (else it keeps its
@@ -193,6 +197,9 @@ class VehicleStateEstimator:
         if new and any(checked.reasons.get(n, '').startswith('cross_check')
                        for n in ('ay', 'yaw_rate') if new & BIT[n]):
             self._restart_lateral()     # v_y integrated the bad value until the cross-check flagged it
+        if checked.faulty & ~self._faulty & BIT['ax'] \
+                and checked.reasons.get('ax', '').startswith('cross_check'):
+            self.vx = None              # so did v_x: it starts again from the wheels
         self._faulty = checked.faulty
 
         good = {n: not checked.faulty & BIT[n] for n in ('yaw_rate', 'ay', 'steering_wheel_angle')}
