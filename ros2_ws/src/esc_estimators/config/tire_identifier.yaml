@@ -29,6 +29,9 @@ tire_identifier:
     floor_steps: 3
     floor_fraction: 0.9           # mu >= 0.9 x what the forces proved (force and load errors)
     floor_memory_s: 0.4           # what the forces proved stays proven for 0.4 s
+    limit_shortfall: 1.3          # the linear car asks 30 % more a_y than the car makes: at its limit
+    limit_steady_s: 0.3
+    ceiling_fraction: 0.95
     rollback_s: 0.6               # longer than the sensor monitor's slowest detection here (0.52 s)
     snapshot_period: 0.1
     min_speed: 10.0

@@ -40,7 +40,9 @@ value, 0 at a start), and the state is DEGRADED until that
 observer has been trusted for ``convergence_s`` (the sum of its weight x dt over the
 steps where its weight is at least 0.5, i.e. the axle is at most 2/3 of the way from
 linear to saturated: at the limit the tire model cannot vouch for v_y, so a restart
-there stays DEGRADED until the car is back in near-linear driving); a start while
+there stays DEGRADED until the car is back in near-linear driving, and where the model
+and the estimate agree within ``convergence_slip``: an error still decaying fast, after a
+restart in a spin, is not convergence); a start while
 driving straight (|a_y| < 0.3 m/s^2, |r| < 0.01 rad/s, or within the sensors' offset + 3
 sigma if that is larger: 0.024 rad/s for the 0.3 deg/s gyro with its 0.5 deg/s offset)
 knows v_y = 0 and is OK at once.
@@ -96,6 +98,9 @@ class EstimatorConfig(MonitorConfig):
                             0.0, 20.0)
     convergence_s: float = spec('trusted tire-model observer time after (re)initialisation '
                                 'before the state is OK, s', 0.0, 10.0)
+    convergence_slip: float = spec('a step counts towards convergence only while the tire-model '
+                                   'observer and the estimate agree on the side slip within '
+                                   'this, rad', 0.0, 0.5)
     offset_time_constant_s: float = spec('time constant of the gyro, a_y and steering offset '
                                          'learning, s (0: not learnt)', 0.0, 1000.0)
     offset_settle_s: float = spec('straight driving before offsets are learnt, s', 0.0, 10.0)
@@ -261,7 +266,8 @@ class VehicleStateEstimator:
             notes.append(f'v_y {self.vy:.3g} m/s out of bounds: re-initialised')
             self._restart_lateral()
             self.vy = vy_model if weight > 0.0 and math.isfinite(vy_model) else 0.0
-        self._trust += weight * dt if weight >= TRUSTED_WEIGHT else 0.0
+        agrees = abs(vy_model - vy_pred) <= cfg.convergence_slip * max(vx, 1.0)
+        self._trust += weight * dt if weight >= TRUSTED_WEIGHT and agrees else 0.0
 
         causes, reasons = 0, []
         if checked.faulty:
