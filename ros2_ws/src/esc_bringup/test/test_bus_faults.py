@@ -119,7 +119,7 @@ def test_stopped_estimator_gives_safe_state_then_the_esc_returns(tmp_path):
     assert not spun_out(truth['beta'], truth['vx'], truth['vy'])
 
 
-@pytest.mark.slow     # real-time restart moment varies: fails about 1 run in 3 (see README)
+@pytest.mark.slow     # real time, 40 s; the restart moment varies (README: 6 of 6 runs passed)
 def test_restarted_estimator_is_never_ok_while_its_side_slip_is_wrong(tmp_path):
     """Kill the estimator mid-run and start a new one (quarter real time): the new one
     starts from the current measurements, is DEGRADED until its observer has converged,

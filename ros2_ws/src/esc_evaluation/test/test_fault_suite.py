@@ -18,12 +18,12 @@ def check_invariants(rows: list[dict]) -> None:
 #: cases of the CI set that miss the peak-|beta| criterion, with the bound they must keep
 #: (the fault-tolerance issue is open; the README table lists every miss)
 #: yaw rate stuck at 0 from 1.0 s: the identifier rolls back the C it learnt from the stuck
-#: signal, but the restarted v_y observer stays DEGRADED at the limit, so mu is never
-#: learnt and the ESC runs on the prior 1.0 (+7.07 deg; it passed only by luck with the C
-#: the stuck signal taught, 57 / 300 kN/rad)
+#: signal, but the restarted v_y observer stays DEGRADED at the limit, so no friction
+#: sample is judged bent; the limit test lowers mu from the prior 1.0 to 0.89 only once the
+#: flag is lifted (+4.33 deg; +7.07 with mu at the prior for the whole run)
 #: a_y dropped for 0.2 s during the intervention: the tire model's substitute (with the
 #: identified C) leaves +0.52 deg (+0.41 at 33e112d, before the noise-robust identifier)
-KNOWN_BETA_MISSES = {'yaw_rate_stuck_before': 7.5, 'ay_dropout_during': 0.6}
+KNOWN_BETA_MISSES = {'yaw_rate_stuck_before': 4.8, 'ay_dropout_during': 0.6}
 
 
 def test_representative_faults(tmp_path):
