@@ -145,3 +145,90 @@ def test_restarted_estimator_is_never_ok_while_beta_is_off_by_a_degree(scenario)
             if linear and k >= start + 25:
                 assert err <= 1.0, (start, k, err)
     assert linear_restarts >= 2
+
+
+def test_a_x_bias_while_every_wheel_brakes_is_caught_by_the_wheel_forces():
+    """+3 m/s^2 on a_x while the driver brakes in the turn (no wheel rolls free, so the
+    free-wheel check cannot run): the wheel forces' a_x flags it within 0.2 s, replaces
+    it, and v_x (re-initialised from the wheels) stays within 5 % (it drifted 3 m/s, 20 %,
+    and the slip limiter released every wheel on a slip it did not have, before)."""
+    truths, outs, pipeline = closed_loop(HIGH, window(4.2, 5.2, ax=lambda s: s.ax + 3.0))
+    flagged = [o.state.time for o in outs if o.state.sensor_faults & BIT['ax']]
+    assert flagged and 4.2 <= flagged[0] <= 4.4
+    assert 'ax:cross_check' in {r['code'] for r in pipeline.estimator.monitor.fault_memory()}
+    vx_err = [abs(o.state.vx - t.vx) / t.vx for o, t in zip(outs, truths, strict=False)
+              if o.state.time >= 4.2]
+    assert max(vx_err) < 0.05
+    # the slip limiter acts only on a wheel whose true slip passed its threshold lately
+    for k, o in enumerate(outs):
+        for wheel in np.flatnonzero(o.brakes.slip_limited):
+            assert min(t.slip_ratio[wheel] for t in truths[max(0, k - 25):k + 1]) < -0.15, k
+
+
+def test_one_wheel_speed_stuck_high_cannot_drag_v_x_up():
+    """The front-left wheel speed frozen while the car brakes reads ever faster than the
+    car: only the second-fastest braked wheel may pull v_x up, so v_x stays within 3 %
+    (it was 10 % high, and the slip limiter dropped the driver's pressure, before)."""
+    frozen = {}
+
+    def corrupt(s):
+        if 4.2 <= s.time < 5.2:
+            frozen.setdefault('w', s.wheel_speed[0])
+            return replace(s, wheel_speed=np.array([frozen['w'], *s.wheel_speed[1:]]))
+        return s
+    truths, outs, _ = closed_loop(HIGH, corrupt)
+    vx_err = [abs(o.state.vx - t.vx) / t.vx for o, t in zip(outs, truths, strict=False)
+              if o.state.time >= 4.2]
+    assert max(vx_err) < 0.03
+    assert not any(o.brakes.slip_limited.any() for o in outs if o.state.time >= 4.2)
+
+
+def test_a_restart_at_the_limit_learns_mu_without_v_y():
+    """The v_y observer restarted at the limit stays DEGRADED (no friction sample can be
+    judged bent without slip angles); the held hand wheel and the a_y shortfall against the
+    linear car still bring mu from the prior 1.0 to the 0.85 road's neighbourhood."""
+    plant = make_plant(HIGH)
+    pipeline = EscPipeline.from_config(plant.scenario.vehicle, 'proposed')
+    mus = []
+    while True:
+        sample, _ = plant.sample()
+        if plant.done:
+            break
+        if sample.step == 90:                                    # 1.8 s: at the limit
+            pipeline.estimator = VehicleStateEstimator(pipeline.vehicle, CFG)
+        if sample.step < 60 or sample.step >= 90:                 # dead from 1.2 s to 1.8 s
+            out = pipeline.step(sample)
+            mus.append((sample.time, out.tires.mu))
+            plant.advance(None if out.brakes.safe_state else out.brakes.pressure)
+        else:
+            plant.advance(None)
+    assert all(mu == 1.0 for t, mu in mus if t < 1.2)
+    assert 0.8 <= min(mu for t, mu in mus if 2.0 <= t < 4.0) <= 0.92
+
+
+@pytest.mark.parametrize('restart_s', [
+    pytest.param(t, marks=() if i % 4 == 0 or t == 5.12 else pytest.mark.slow)
+    for i, t in enumerate(np.arange(1.4, 5.2, 0.12).round(2))])
+def test_restarted_after_an_outage_never_says_ok_while_a_degree_off(restart_s):
+    """The estimator dead from 1.2 s (the ESC passive meanwhile, the car at and beyond its
+    limit, at 5 s spinning) and restarted at ``restart_s``: never OK while its beta is
+    more than 1 deg off (a restart at 5.12 s once said OK 1.08 deg off, its error still
+    decaying fast)."""
+    plant = make_plant(HIGH)
+    pipeline = EscPipeline.from_config(plant.scenario.vehicle, 'proposed')
+    restart = round(restart_s / 0.02)
+    while True:
+        sample, truth = plant.sample()
+        if plant.done:
+            break
+        if sample.step == restart:
+            pipeline.estimator = VehicleStateEstimator(pipeline.vehicle, CFG)
+        target = None
+        if sample.step < 60 or sample.step >= restart:
+            out = pipeline.step(sample)
+            if out is not None:
+                if not out.brakes.safe_state:
+                    target = out.brakes.pressure
+                if sample.step >= restart and out.state.status == StateStatus.OK:
+                    assert abs(math.degrees(out.state.beta - truth.beta)) <= 1.0, sample.time
+        plant.advance(target)
