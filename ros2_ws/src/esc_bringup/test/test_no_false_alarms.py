@@ -37,8 +37,9 @@ def sensor_noise(kind: str):
     return SensorNoise(NOISE, {}, 7) if kind == 'noisy' else noise_profile(kind, 7)
 
 
-def flagged_steps(scenario: str, vehicle: str, noise: str) -> list[tuple[float, str]]:
-    plant = make_plant(scenario, vehicle, noise=sensor_noise(noise))
+def flagged_steps(scenario: str, vehicle: str, noise: str,
+                  overrides: dict | None = None) -> list[tuple[float, str]]:
+    plant = make_plant(scenario, vehicle, noise=sensor_noise(noise), overrides=overrides)
     pipeline = EscPipeline.from_config(vehicle, 'proposed')
     bad: list[tuple[float, str]] = []
 
@@ -67,3 +68,19 @@ CASES = [pytest.param(s, v, n, id=f'{s}-{v}-{n}', marks=() if in_ci(s, n) else p
 @pytest.mark.parametrize(('scenario', 'vehicle', 'noise'), CASES)
 def test_fault_free_driving_flags_nothing(scenario, vehicle, noise):
     assert flagged_steps(scenario, vehicle, noise) == []
+
+
+#: the sine-with-dwell series' largest amplitudes (deg; 6.5 A is 154-161 deg, the series
+#: goes on to 270): the SUV's slide being caught after the dwell (beta decaying from 10 deg
+#: with the hand wheel still) once read as an a_y fault from 235 deg on
+SWD = [pytest.param(v, a, d, n, id=f'{v}-{a}-{d}-{n}',
+                    marks=() if (v, a, d, n) == ('mid_size_suv', 235.0, 'left', 'clean')
+                    else pytest.mark.slow)
+       for v in VEHICLES for a in (235.0, 270.0) for d in ('left', 'right') for n in ('clean', 'noisy')]
+
+
+@pytest.mark.parametrize(('vehicle', 'amplitude', 'direction', 'noise'), SWD)
+def test_the_sine_with_dwell_at_its_largest_amplitudes_flags_nothing(vehicle, amplitude,
+                                                                   direction, noise):
+    assert flagged_steps('fmvss126_sine_with_dwell', vehicle, noise, {
+        'driver.steering.amplitude_deg': amplitude, 'driver.steering.direction': direction}) == []

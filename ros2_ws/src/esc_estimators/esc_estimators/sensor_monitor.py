@@ -12,7 +12,9 @@ Every signal of a SensorSample is checked before the estimator believes it:
      r when both references agree with each other and not with r; a_y when r and r_w
      agree and a_y / v_x disagrees while the car is quasi-steady (|r_dot| small and the
      hand wheel still for 0.5 s, which excludes the spin-in and the transients, where
-     a_y / v_x legitimately differs from r by beta_dot).
+     a_y / v_x legitimately differs from r by beta_dot) and yaws no more than the steering
+     asks, |r| <= |r_ss(delta)| + tolerance (a slide being caught with the hand wheel
+     still: beta decays at several m/s^2 of v_y').
    - steering against the bicycle model r = v_x delta / (L + K_us v_x^2), in the linear
      range only (|a_y| below half the friction limit, quasi-steady), when the yaw rate
      and the wheel reference agree.
@@ -289,15 +291,19 @@ class SensorMonitor:
                 off_ay = abs(r - ay / vx)
                 test('yaw_rate', off_wheel >= tol and off_ay >= tol and (
                     abs(r_wheel - ay / vx) < tol or off_ay >= 2.0 * tol))
+        delta = values['steering_wheel_angle'] / v.steering_ratio
+        r_model = vx * delta / (v.wheelbase + self._steer_gradient * vx * vx)
+        # a_y = r v_x holds only while v_y' = 0: not while the car yaws beyond what the
+        # steering asks (a slide being caught: beta decays, v_y' of several m/s^2 with the
+        # hand wheel still and r' small)
+        yawing_beyond = not ref['steering_wheel_angle'] or abs(r) > abs(r_model) + tol
         if r_wheel is not None and ref['yaw_rate'] and steady and not failures['ay'] \
-                and abs(r - r_wheel) < 0.5 * tol:
+                and abs(r - r_wheel) < 0.5 * tol and not yawing_beyond:
             test('ay', abs(ay - r * vx) > cfg.lateral_tolerance
                  and abs(ay - r_wheel * vx) > cfg.lateral_tolerance)
         if r_wheel is not None and ref['yaw_rate'] and ref['ay'] and steady \
                 and not failures['steering_wheel_angle'] and abs(r - r_wheel) < tol \
                 and abs(ay) < 0.4 * self._mu * GRAVITY:
-            delta = values['steering_wheel_angle'] / v.steering_ratio
-            r_model = vx * delta / (v.wheelbase + self._steer_gradient * vx * vx)
             test('steering_wheel_angle', abs(r - r_model) > tol + cfg.yaw_rate_tolerance)
         if not self._wheel_checks(values, failures, ref, vx, test) and not failures['ax'] \
                 and self._forces_believed(ref):
