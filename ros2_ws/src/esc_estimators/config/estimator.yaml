@@ -20,8 +20,8 @@ estimator:
                                   # steering offsets, in straight driving (sensor_offsets.py)
     offset_settle_s: 0.2
     convergence_s: 0.5            # s of trusted observer before OK: lateral_gain x 0.5 s = 2.5 time
-    convergence_slip: 0.0087      # rad (0.5 deg): observer and estimate agree while it converges
                                   # constants, a 10 deg start error decays below 1 deg
+    convergence_slip: 0.0087      # rad (0.5 deg): observer and estimate agree while it converges
     # sensor monitor (esc_estimators/sensor_monitor.py, MonitorConfig)
     qualification_s: 0.1          # a cross-check fails 5 samples in a row before it flags
     dequalification_s: 0.3        # plausible for 15 samples before a channel is believed again

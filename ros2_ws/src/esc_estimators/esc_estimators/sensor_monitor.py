@@ -296,7 +296,8 @@ class SensorMonitor:
         # a_y = r v_x holds only while v_y' = 0: not while the car yaws beyond what the
         # steering asks (a slide being caught: beta decays, v_y' of several m/s^2 with the
         # hand wheel still and r' small)
-        yawing_beyond = not ref['steering_wheel_angle'] or abs(r) > abs(r_model) + tol
+        yawing_beyond = not ref['steering_wheel_angle'] or abs(r) > abs(r_model) + tol \
+            or (r * r_model < 0.0 and abs(r) > tol)          # (against a counter-steer too)
         if r_wheel is not None and ref['yaw_rate'] and steady and not failures['ay'] \
                 and abs(r - r_wheel) < 0.5 * tol and not yawing_beyond:
             test('ay', abs(ay - r * vx) > cfg.lateral_tolerance

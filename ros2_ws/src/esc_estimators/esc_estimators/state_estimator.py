@@ -202,9 +202,11 @@ class VehicleStateEstimator:
         if new and any(checked.reasons.get(n, '').startswith('cross_check')
                        for n in ('ay', 'yaw_rate') if new & BIT[n]):
             self._restart_lateral()     # v_y integrated the bad value until the cross-check flagged it
+        notes = []
         if checked.faulty & ~self._faulty & BIT['ax'] \
                 and checked.reasons.get('ax', '').startswith('cross_check'):
             self.vx = None              # so did v_x: it starts again from the wheels
+            notes.append('v_x re-initialised from the wheels (a_x flagged by its cross-check)')
         self._faulty = checked.faulty
 
         good = {n: not checked.faulty & BIT[n] for n in ('yaw_rate', 'ay', 'steering_wheel_angle')}
@@ -241,7 +243,6 @@ class VehicleStateEstimator:
         believed = np.array([not checked.faulty & bit for bit in WHEEL_SPEED_BITS])
         vx = self._update_speed(s, wheel_speed, brake_pressure, ax, r, delta, fx, fz,
                                     (fy_front, fy_rear), tires.mu, believed)
-        notes = []
         if not (math.isfinite(vx) and -1.0 <= vx <= self._vx_max):
             notes.append(f'v_x {vx:.3g} m/s out of bounds: re-initialised from the wheels')
             self.vx = None

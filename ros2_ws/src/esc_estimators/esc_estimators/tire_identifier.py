@@ -73,7 +73,8 @@ no sample is bent or not for want of slip angles. The car's limit is then recogn
 without v_y: with the hand wheel held (``limit_steady_s``), the linear car asks for
 a_y,lin = v_x^2 delta / (L + K v_x^2) (K from the current C) and the car makes at most
 1 / ``limit_shortfall`` of it; at its limit an axle uses what the road gives, so mu is
-lowered to at most the largest axle utilisation / ``ceiling_fraction``. (Applied in
+lowered to at most the largest axle utilisation / ``ceiling_fraction`` (the force floor
+still holds: what the forces proved in the last ``floor_memory_s`` wins). (Applied in
 every state it lowers the fault-free high-mu peak |beta| from 3.58 to 3.14 deg, the
 conventional MPC's from 6.16 to 5.06, and the paper's equal-effort claim no longer
 holds: kept to the unconverged states for now.)
