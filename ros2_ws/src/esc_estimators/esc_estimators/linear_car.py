@@ -19,6 +19,17 @@ from esc_common.vehicle import VehicleParams
 V_MIN = 1.0     # m/s, smallest speed in the slip denominators
 
 
+def understeer_gradient(v: VehicleParams, c_front: float, c_rear: float) -> float:
+    """K = m / L (l_r / C_f - l_f / C_r), rad per m/s^2 of lateral acceleration."""
+    return v.mass * (v.lr / c_front - v.lf / c_rear) / v.wheelbase
+
+
+def steady_yaw_rate(v: VehicleParams, delta: float, vx: float, gradient: float) -> float:
+    """The linear car's steady-state yaw rate for the steering delta: v_x delta /
+    (L + K v_x^2) (eq. 1-4 with v_y' = r' = 0)."""
+    return vx * delta / (v.wheelbase + gradient * vx * vx)
+
+
 @njit
 def matrices(mass: float, yaw_inertia: float, lf: float, lr: float, c_front: float,
              c_rear: float, vx: float) -> tuple[np.ndarray, np.ndarray]:

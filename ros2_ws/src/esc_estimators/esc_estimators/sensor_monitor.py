@@ -72,6 +72,7 @@ import numpy as np
 from esc_common.config import spec
 from esc_common.signals import BIT, SIGNALS, SensorSample
 from esc_common.vehicle import GRAVITY, VehicleParams
+from esc_estimators.linear_car import steady_yaw_rate, understeer_gradient
 from esc_estimators.monitor_maths import (
     REASONS,
     axle_yaw_rate,
@@ -205,9 +206,8 @@ class SensorMonitor:
         self._mu = vehicle.mu_prior
         self._model_ax: float | None = None    # the estimator's wheel-force a_x (last step)
         self._yaw_out: float | None = None      # the yaw rate handed on last step
-        self._steer_gradient = vehicle.mass * (
-            vehicle.lr / vehicle.cornering_stiffness_front
-            - vehicle.lf / vehicle.cornering_stiffness_rear) / vehicle.wheelbase
+        self._steer_gradient = understeer_gradient(
+            vehicle, vehicle.cornering_stiffness_front, vehicle.cornering_stiffness_rear)
 
     def reset(self) -> None:
         """New drive: every signal believed again, latches and fault memory cleared."""
@@ -292,7 +292,7 @@ class SensorMonitor:
                 test('yaw_rate', off_wheel >= tol and off_ay >= tol and (
                     abs(r_wheel - ay / vx) < tol or off_ay >= 2.0 * tol))
         delta = values['steering_wheel_angle'] / v.steering_ratio
-        r_model = vx * delta / (v.wheelbase + self._steer_gradient * vx * vx)
+        r_model = steady_yaw_rate(v, delta, vx, self._steer_gradient)
         # a_y = r v_x holds only while v_y' = 0: not while the car yaws beyond what the
         # steering asks (a slide being caught: beta decays, v_y' of several m/s^2 with the
         # hand wheel still and r' small)

@@ -108,7 +108,7 @@ from esc_common.vehicle import VehicleParams
 from esc_common.vehicle_geometry import positions
 from esc_estimators.filters import FilteredDerivative
 from esc_estimators.identifier_maths import friction_sample, iv_rls_step, regression_sample
-from esc_estimators.linear_car import LinearCar
+from esc_estimators.linear_car import LinearCar, steady_yaw_rate, understeer_gradient
 from esc_estimators.sensor_monitor import STEADY_STEER_RATE
 
 #: excitation gain below which a parameter counts as held in a step (fraction of its variance)
@@ -487,9 +487,8 @@ class TireIdentifier:
             self.held_since = state.time
         if state.time - self.held_since < cfg.limit_steady_s - 1e-9 or state.vx < cfg.min_speed:
             return False
-        c_f, c_r = self.stiffness.c
-        gradient = v.mass / v.wheelbase * (v.lr / c_f - v.lf / c_r)
-        linear_ay = state.vx ** 2 * state.steer_angle / (v.wheelbase + gradient * state.vx ** 2)
+        gradient = understeer_gradient(v, *self.stiffness.c)
+        linear_ay = state.vx * steady_yaw_rate(v, state.steer_angle, state.vx, gradient)
         return linear_ay * state.ay > 0.0 and abs(linear_ay) >= cfg.limit_shortfall * abs(state.ay)
 
     def _matched(self, state: StateEstimate, lag: float) -> tuple[float, tuple, tuple]:
