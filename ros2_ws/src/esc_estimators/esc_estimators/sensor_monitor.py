@@ -395,6 +395,7 @@ class SensorMonitor:
                                                  self._rolling)
         if changed:
             self._wheel_ref_speed = None
+        tested = False
         if count >= 2:
             if self._wheel_ref_speed is None:
                 self._wheel_acc = values['ax'] if ref['ax'] else 0.0
@@ -403,12 +404,11 @@ class SensorMonitor:
                 self._wheel_acc += 0.2 * (raw - self._wheel_acc)
                 if not failures['ax'] and ref['yaw_rate'] and abs(values['yaw_rate']) * vx < 0.3 * GRAVITY:
                     test('ax', abs(values['ax'] - self._wheel_acc) > cfg.longitudinal_tolerance)
-                    self._wheel_ref_speed = mean
-                    return True
+                    tested = True
             self._wheel_ref_speed = mean
         else:
             self._wheel_ref_speed = None
-        return False
+        return tested
 
     def _debounce(self, index: int, name: str, reason: str, x: float, t: float,
                   confirmed: bool) -> None:
