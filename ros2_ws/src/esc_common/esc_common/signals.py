@@ -162,8 +162,9 @@ class BrakeTargets:
     slip_limited: np.ndarray = field(default_factory=lambda: np.zeros(4, dtype=bool))
     safe_state: bool = False        # no usable input: no ESC, the plant applies the driver's
     reason: str = ''                # why the safe state
-    master_relative: bool = False   # driver_pressure is an estimate: the hydraulics apply
-                                    # pressure + (true master-cylinder - driver_pressure)
+    master_relative: bool = False   # the hydraulics apply pressure + (true master-cylinder -
+                                    # driver_pressure): conventional hydraulics, or a flagged
+                                    # master-cylinder sensor (driver_pressure an estimate)
     allocation_saturated: bool = False  # the wheels could not deliver |M_z| (eq. 34-37)
 
     @property
@@ -173,7 +174,7 @@ class BrakeTargets:
     def hydraulics_target(self) -> 'np.ndarray | MasterRelative | None':
         """What the plant's hydraulics get from this command: nothing in the safe state
         (the driver's master-cylinder pressure), pressures relative to the true master
-        cylinder when the ESC's reading of it is an estimate, else the pressures."""
+        cylinder (conventional hydraulics, or a flagged reading), else the pressures."""
         if self.safe_state:
             return None
         if self.master_relative:

@@ -26,6 +26,10 @@ PLANT_PHYSICS = 'plant_physics'
 FILE_NAMES = {ESC_CALIBRATION: 'esc.yaml', PLANT_PHYSICS: 'plant.yaml'}
 #: share of the driveline torque at the front axle, per ``powertrain.driven_axle``
 FRONT_DRIVE_SHARE = {'front': 1.0, 'rear': 0.0, 'all': 0.5}
+#: brake hydraulics: ``conventional`` (the driver's pressure reaches the wheels through the
+#: master cylinder, the unit modulates on top of it) or ``by_wire`` (the unit makes every
+#: wheel's pressure, the driver's from the master-cylinder sensor)
+BRAKE_HYDRAULICS = ('conventional', 'by_wire')
 #: keyword arguments of ``Fields.number`` for a strictly positive value
 POSITIVE: dict[str, Any] = {'low': 0.0, 'strict_low': True}
 
@@ -173,6 +177,7 @@ class VehicleParams(CarData):
     longitudinal_stiffness: float      # N per unit slip, one tire
     relaxation_length: float           # m
     mu_prior: float
+    brake_hydraulics: str              # BRAKE_HYDRAULICS
     sensor_limits: SensorLimits
     sensor_noise: SensorNoiseSpec
 
@@ -297,6 +302,7 @@ def load_vehicle(name_or_path: str | Path) -> VehicleParams:
         longitudinal_stiffness=priors.number('longitudinal_stiffness', high=1e7, **POSITIVE),
         relaxation_length=priors.number('relaxation_length', high=5.0, **POSITIVE),
         mu_prior=priors.number('mu_prior', 0.05, 1.5),
+        brake_hydraulics=file.section('brakes').text('hydraulics', BRAKE_HYDRAULICS),
         sensor_limits=_sensor_limits(file.section('sensors')),
         sensor_noise=_sensor_noise(file.section('sensor_noise')))
     file.finish()

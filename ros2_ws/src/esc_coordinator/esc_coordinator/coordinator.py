@@ -11,6 +11,13 @@ state: no ESC pressure, ``safe_state`` set with the reason, and the driver's pre
 the targets (the plant's passive hydraulics apply the true master-cylinder pressure in
 that state, so a faulty pressure reading cannot change the driver's braking). The
 driver's and the measured pressures are the estimator's believed values.
+
+With conventional hydraulics (the calibration's ``brakes.hydraulics``) every command is
+relative to the true master-cylinder pressure (``master_relative``): the plant applies the
+targets plus the difference between the true pressure and the reading they include, as a
+unit whose valves and pump act on what the driver's pedal makes does. The master cylinder's
+reading then shapes only the ESC's own share and the slip limiter, never the driver's
+braking. With ``by_wire`` the targets are absolute unless the estimator flagged the sensor.
 """
 from dataclasses import dataclass
 import math
@@ -50,6 +57,14 @@ class Coordinator:
                                    config.abs_recovery_rate, self.max_pressure, config.period)
         self.previous_esc: np.ndarray | None = None     # the ESC share sent last step
         self.last_allocation = None
+
+    def master_relative(self, s: StateEstimate) -> bool:
+        """Whether the targets are relative to the true master-cylinder pressure: always with
+        conventional hydraulics (the driver's pressure reaches the wheels through the
+        master cylinder whatever its sensor reads; the unit's valves and pump act on top of
+        it), with brake-by-wire only while the sensor is flagged (its reading an estimate)."""
+        return self.v.brake_hydraulics == 'conventional' \
+            or bool(s.sensor_faults & BIT['master_cylinder_pressure'])
 
     def reset(self) -> None:
         self.limiter.reset()
@@ -111,5 +126,5 @@ class Coordinator:
         target, limited = self.limiter.apply(target, s.slip_ratio, np.asarray(measured, float))
         return BrakeTargets(step=command.step, pressure=target, esc_pressure=esc,
                             driver_pressure=driver, slip_limited=limited,
-                            master_relative=bool(s.sensor_faults & BIT['master_cylinder_pressure']),
+                            master_relative=self.master_relative(s),
                             allocation_saturated=saturated)

@@ -7,7 +7,7 @@ import pytest
 
 from esc_common import brush_tire
 from esc_common.config import load_config
-from esc_common.signals import Mode, Saturation, StateEstimate, StateStatus, TireEstimate, YawMoment
+from esc_common.signals import BIT, Mode, Saturation, StateEstimate, StateStatus, TireEstimate, YawMoment
 from esc_common.vehicle import load_vehicle
 from esc_common.vehicle_geometry import moment_arms, positions
 from esc_coordinator.allocation import allocate, wheel_model
@@ -189,3 +189,25 @@ def test_invalid_input_gives_the_drivers_pressure():
     assert np.array_equal(out.pressure, np.full(4, 3e6)) and not out.esc_active
     out = coordinator.step(command(float('nan')), turning_state(), TIRES, 3e6, np.zeros(4))
     assert np.array_equal(out.pressure, np.full(4, 3e6))
+
+
+@pytest.mark.parametrize(('hydraulics', 'flagged', 'relative'), [
+    ('conventional', False, True), ('conventional', True, True),
+    ('by_wire', False, False), ('by_wire', True, True)])
+def test_commands_are_relative_to_the_master_cylinder_where_the_hydraulics_are(
+        hydraulics, flagged, relative):
+    """Conventional hydraulics: every command is relative to the true master-cylinder
+    pressure, so a wrong reading cannot change what the driver's pedal applies (the plant
+    adds the difference); brake-by-wire: only while the estimator flags the sensor."""
+    coordinator = Coordinator(replace(VEHICLE, brake_hydraulics=hydraulics), CFG)
+    faults = BIT['master_cylinder_pressure'] if flagged else 0
+    state = replace(turning_state(), sensor_faults=faults)
+    out = coordinator.step(command(2000.0), state, TIRES, 3e6, np.zeros(4))
+    assert out.master_relative is relative
+    true_master = 1e6                                   # the reading says 30 bar, the pedal 10
+    applied = out.hydraulics_target()
+    if relative:
+        assert np.allclose(applied.pressure + true_master - applied.assumed_master,
+                           out.pressure - 2e6)
+    else:
+        assert np.array_equal(applied, out.pressure)

@@ -56,10 +56,11 @@ What replaces a faulty channel (the estimator never uses a flagged value):
   estimated v_x (no slip); excluded from the v_x correction.
 - ``brake_pressure[i]``: substituted by the master-cylinder pressure.
 - ``master_cylinder_pressure``: held for at most ``hold_max_s`` as an estimate; the
-  coordinator then commands *relative* to the master cylinder (BrakeCommand
+  coordinator commands *relative* to the master cylinder (BrakeCommand
   ``master_relative``: the hydraulics apply its pressures plus the difference between the
-  true and the assumed master-cylinder pressure), so a driver who brakes harder or less
-  during the fault is still obeyed; after ``hold_max_s`` unknown (NaN): safe state.
+  true and the assumed master-cylinder pressure; with conventional hydraulics it always
+  does), so a driver who brakes harder or less during the fault is still obeyed; after
+  ``hold_max_s`` unknown (NaN): safe state.
 - ``steering_wheel_angle``, ``engine_torque``: held at the last plausible value for at
   most ``hold_max_s``, then passive (INVALID).
 """

@@ -18,8 +18,9 @@ bool esc_active                 # any ESC pressure requested
 bool safe_state                 # no usable input for this step (missing in time, invalid or
                                 # non-finite): no ESC; the plant applies the true
                                 # master-cylinder pressure (passive hydraulics)
-bool master_relative            # driver_pressure is the ESC's estimate (its master-cylinder
-                                # sensor is faulty): the plant applies pressure +
-                                # (true master-cylinder pressure - driver_pressure)
+bool master_relative            # the plant applies pressure + (true master-cylinder pressure
+                                # - driver_pressure): conventional hydraulics (the driver's
+                                # pressure reaches the wheels whatever the sensor reads), or a
+                                # flagged master-cylinder sensor (driver_pressure an estimate)
 bool allocation_saturated       # the allocation could not deliver |M_z|: every wheel it may
                                 # use at its slip limit (the delivered moment is less)

@@ -36,6 +36,10 @@ brakes:
   build_rate: 1.5e+7          # Pa/s, fastest pressure build of the hydraulic unit (150 bar/s) [est]
   release_rate: 1.0e+8        # Pa/s, fastest release (1000 bar/s, ABS valve) [est]
   max_pressure: 1.8e+7        # Pa (180 bar) [est]
+  hydraulics: conventional   # the driver's pressure reaches the wheels through the master
+                             # cylinder; the unit adds or takes pressure on top of it
+                             # (by_wire: the unit makes every wheel's pressure from the
+                             # master-cylinder sensor)
 powertrain:
   driven_axle: rear
   overall_ratio: 2.7         # engine / wheel speed in the highest gear [est]
