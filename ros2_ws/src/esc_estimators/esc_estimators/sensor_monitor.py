@@ -155,6 +155,8 @@ class MonitorResult:
     latched: int                      # bit mask of latched signals
     reasons: dict[str, str] = field(default_factory=dict)
     passive: str = ''                 # non-empty: no usable substitute (state INVALID)
+    pending: int = 0                  # of ``faulty``: this sample passed every check (the
+                                      # channel is being dequalified)
 
     @property
     def cross_checked(self) -> int:
@@ -254,7 +256,11 @@ class SensorMonitor:
             for index, (name, reason) in enumerate(failures.items()):
                 if attention[index]:
                     self._debounce(index, name, reason, values[name], s.time, name in confirmed)
-        return self._substitute(s, values, vx, model_ay)
+        result = self._substitute(s, values, vx, model_ay)
+        for name, sig in self.signals.items():
+            if sig.faulty and not failures[name] and sig.suspect_since is None:
+                result.pending |= BIT[name]
+        return result
 
     @staticmethod
     def _values(s: SensorSample) -> np.ndarray:

@@ -29,6 +29,15 @@ again (v_x follows the wheels meanwhile; v_y restarts). The states are bounded: 
 outside [-1 m/s, top wheel speed] or a v_y beyond
 45 deg of side slip (or non-finite) is re-initialised from the wheels and the tire model.
 
+While a_y is being dequalified (flagged, its samples passing every check for
+``dequalification_s``) v_y integrates the substitute; what those samples would have added
+to v_y' = a_y - r v_x, carried through the observer's correction (a factor 1 - gain per
+step), is kept and added to v_y in the step a_y is believed again: the samples are then
+believed, and at the limit, where the tire model no longer corrects v_y, the substitute's
+drift would otherwise stay for as long as the car is at the limit. A sample that fails a
+check discards it. (Not for the yaw rate: r also enters r' and the axle forces, so its
+samples' share of v_y is not the kinematic term alone.)
+
 An a_x newly flagged by a cross-check re-initialises v_x from the wheels (it integrated
 the bad a_x until the flag; while every wheel is braked the wheels cannot pull it back,
 each looks slipping against it).
@@ -60,7 +69,7 @@ from esc_estimators import estimator_maths as maths
 from esc_estimators.estimator_maths import V_MIN
 from esc_estimators.filters import FilteredDerivative
 from esc_estimators.sensor_monitor import MonitorConfig, MonitorResult, SensorMonitor
-from esc_estimators.sensor_offsets import OffsetLearner
+from esc_estimators.sensor_offsets import OffsetLearner, Offsets
 
 BETA_BOUND = math.radians(45.0)   # |beta| beyond this is not a state the estimator keeps
 STRAIGHT_AY, STRAIGHT_YAW_RATE = 0.3, 0.01   # m/s^2, rad/s: driving straight, v_y = 0
@@ -147,6 +156,7 @@ class VehicleStateEstimator:
         self._rdot = 0.0
         self._fz: np.ndarray | None = None
         self._faulty = 0
+        self._dequalified_vy = 0.0    # m/s, the a_y samples being dequalified (docstring)
 
     @staticmethod
     def _static_roll_gain(v: VehicleParams) -> float:
@@ -178,6 +188,7 @@ class VehicleStateEstimator:
         self._rdot = 0.0
         self._fz = None
         self._faulty = 0
+        self._dequalified_vy = 0.0
         self._yaw_acc.reset()
         self._beta_rate.reset()
         self._wheel_acc = np.zeros(4)
@@ -202,6 +213,7 @@ class VehicleStateEstimator:
         if new and any(checked.reasons.get(n, '').startswith('cross_check')
                        for n in ('ay', 'yaw_rate') if new & BIT[n]):
             self._restart_lateral()     # v_y integrated the bad value until the cross-check flagged it
+        believed_again = self._faulty & ~checked.faulty
         notes = []
         if checked.faulty & ~self._faulty & BIT['ax'] \
                 and checked.reasons.get('ax', '').startswith('cross_check'):
@@ -260,8 +272,12 @@ class VehicleStateEstimator:
             self._init_vy = False
             if abs(ay) < self._straight_ay and abs(r) < self._straight_r:
                 self.vy, self._trust = 0.0, cfg.convergence_s    # straight ahead: v_y = 0 is known
+        if believed_again & BIT['ay']:
+            self.vy += self._dequalified_vy
+            self._dequalified_vy = 0.0
         vy_pred = self.vy + dt * (ay - r * vx)
         gain = min(cfg.lateral_gain * dt * weight, 1.0)
+        self._keep_dequalified(raw, checked, off, ay, gain)
         self.vy = vy_pred + gain * (vy_model - vy_pred) if vx >= cfg.min_speed else 0.0
         if not (math.isfinite(self.vy) and abs(self.vy) <= max(vx, 1.0) * math.tan(BETA_BOUND)):
             notes.append(f'v_y {self.vy:.3g} m/s out of bounds: re-initialised')
@@ -310,6 +326,18 @@ class VehicleStateEstimator:
     def _restart_lateral(self) -> None:
         self._trust = 0.0
         self._init_vy = True
+        self._dequalified_vy = 0.0
+
+    def _keep_dequalified(self, raw: SensorSample, checked: MonitorResult, off: Offsets,
+                          ay: float, gain: float) -> None:
+        """Carry what the samples of a_y being dequalified would have added to v_y (module
+        docstring); a failing sample of the flagged channel discards it."""
+        if checked.pending & BIT['ay']:
+            believed = (raw.ay - off.ay) / (1.0 + GRAVITY * self._roll_gain)
+            self._dequalified_vy = (1.0 - gain) * self._dequalified_vy \
+                + self.cfg.period * (believed - ay)
+        elif checked.faulty & BIT['ay']:
+            self._dequalified_vy = 0.0
 
     def _update_speed(self, s: SensorSample, wheel_speed: np.ndarray, brake_pressure: np.ndarray,
                       ax: float, r: float, delta: float, fx: np.ndarray, fz: np.ndarray,

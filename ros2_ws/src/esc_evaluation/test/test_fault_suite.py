@@ -1,7 +1,7 @@
 """The fault-injection suite (offline, through bags): what holds for every case."""
 import pytest
 
-from esc_evaluation.fault_suite import CI, LIMITS, all_cases, run_suite
+from esc_evaluation.fault_suite import CI, LIMITS, Case, all_cases, run_suite
 
 
 def check_invariants(rows: list[dict]) -> None:
@@ -41,3 +41,15 @@ def test_representative_faults(tmp_path):
 @pytest.mark.slow
 def test_every_fault_case(tmp_path):
     check_invariants(run_suite(all_cases(), tmp_path, keep_bags=False))
+
+
+def test_faults_the_hydraulics_and_the_dequalification_make_good(tmp_path):
+    """A master-cylinder reading 20 bar high before the ESC acts (conventional hydraulics:
+    the driver's pressure reaches the wheels whatever the sensor reads), and a_y lost for
+    0.2 s at the limit (the samples that dequalify it are credited to v_y once it is
+    believed again; before, the tire model's substitute left v_y 0.8 deg off for 4.8 s):
+    both pass every criterion."""
+    cases = [Case('master_cylinder_pressure', 'bias', 'before'), Case('ay', 'dropout', 'onset')]
+    for row in run_suite(cases, tmp_path, keep_bags=False):
+        assert not row['misses'], row
+        assert row['recovery_s'] <= 0.3 and row['driver_pressure_short_steps'] == 0, row
