@@ -49,7 +49,11 @@ What replaces a faulty channel (the estimator never uses a flagged value):
   axle's (slip-corrected, linear range), else held for at most ``hold_max_s`` (a / v_x
   based substitute would integrate the estimator's own v_y rate and diverge), then
   passive (INVALID).
-- ``ay``: substituted by the tire-model lateral acceleration (estimator's own forces).
+- ``ay``: substituted by the tire-model lateral acceleration (estimator's own forces) plus
+  the model's error against the believed a_y just before the fault (low-passed over 0.1
+  s: at the limit the brush model with the identified C and mu is off the car's a_y by a
+  steady amount, which a 0.2 s outage would otherwise integrate into v_y); after a
+  cross-check fault the model alone (the samples before the flag were suspect).
 - ``ax``: substituted by the derivative of the free wheels' speed, else by the wheel
   forces' a_x (above), else held (at most ``hold_max_s``, then 0).
 - ``wheel_speed[i]``: substituted by the speed the wheel would have rolling free at the
@@ -93,6 +97,7 @@ FREE_TORQUE_SLIP = 0.005  # drive/brake torque that slips a wheel by 0.5 %: stil
 BRAKED_SLIP = 0.03        # a braked axle substitutes the yaw rate up to 3 % linear slip
 STEADY_S = 0.5            # s of small r_dot and a still hand wheel: quasi-steady
 STEADY_STEER_RATE = 0.5   # rad/s of hand wheel below which it counts as held still
+AY_ERROR_GAIN = 0.2       # per sample: the tire model's a_y error, low-passed over 0.1 s
 
 
 @dataclass(frozen=True)
@@ -209,6 +214,7 @@ class SensorMonitor:
         self._mu = vehicle.mu_prior
         self._model_ax: float | None = None    # the estimator's wheel-force a_x (last step)
         self._yaw_out: float | None = None      # the yaw rate handed on last step
+        self._ay_model_error = 0.0   # believed a_y - tire-model a_y, low-passed (substitute)
         self._steer_gradient = understeer_gradient(
             vehicle, vehicle.cornering_stiffness_front, vehicle.cornering_stiffness_rear)
 
@@ -224,6 +230,7 @@ class SensorMonitor:
         self._steady_since = None
         self._previous_steer = None
         self._yaw_out = None
+        self._ay_model_error = 0.0
 
     # ---- per step ------------------------------------------------------------------------
     def check(self, s: SensorSample, vx: float | None, yaw_acceleration: float,
@@ -472,6 +479,9 @@ class SensorMonitor:
                 reasons[name] = sig.reason + (' (latched)' if sig.latched else '')
             if sig.latched:
                 latched |= BIT[name]
+        if model_ay is not None and not self.signals['ay'].faulty \
+                and self.signals['ay'].suspect_since is None and not math.isnan(values['ay']):
+            self._ay_model_error += AY_ERROR_GAIN * (values['ay'] - model_ay - self._ay_model_error)
         if not faulty:
             self._yaw_out = float(s.yaw_rate)
             return MonitorResult(s, 0, latched)
@@ -511,8 +521,10 @@ class SensorMonitor:
         if not good['ay']:
             if model_ay is None:
                 passive.append('ay faulty before the tire model has a state')
+            elif self.signals['ay'].reason == 'cross_check':
+                out['ay'] = model_ay       # (the samples before the flag were suspect)
             else:
-                out['ay'] = model_ay
+                out['ay'] = model_ay + self._ay_model_error
         if not good['ax']:
             held = self._held('ax', s.time)
             if self._wheel_ref_speed is not None:

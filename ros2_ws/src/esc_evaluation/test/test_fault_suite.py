@@ -21,9 +21,7 @@ def check_invariants(rows: list[dict]) -> None:
 #: signal, but the restarted v_y observer stays DEGRADED at the limit, so no friction
 #: sample is judged bent; the limit test lowers mu from the prior 1.0 to 0.89 only once the
 #: flag is lifted (+4.33 deg; +7.07 with mu at the prior for the whole run)
-#: a_y dropped for 0.2 s during the intervention: the tire model's substitute (with the
-#: identified C) leaves +0.52 deg (+0.41 at 33e112d, before the noise-robust identifier)
-KNOWN_BETA_MISSES = {'yaw_rate_stuck_before': 4.8, 'ay_dropout_during': 0.6}
+KNOWN_BETA_MISSES = {'yaw_rate_stuck_before': 4.8}
 
 
 def test_representative_faults(tmp_path):
