@@ -228,10 +228,10 @@ class TruthSample:
 
 @dataclass(frozen=True, kw_only=True)
 class MasterRelative:
-    """Brake targets made with an estimate of the driver's demand (the ESC's master-cylinder
-    sensor is faulty): the hydraulics apply ``pressure + (true master-cylinder pressure -
-    assumed_master)``, so the driver's braking reaches the wheels whatever the ESC assumed
-    (the pump builds on top of the master cylinder)."""
+    """Brake targets relative to the master cylinder (conventional hydraulics, or a flagged
+    master-cylinder sensor on a brake-by-wire car): the hydraulics apply ``pressure + (true
+    master-cylinder pressure - assumed_master)``, so the driver's braking reaches the wheels
+    whatever the ESC assumed (the pump builds on top of the master cylinder)."""
 
     pressure: np.ndarray
     assumed_master: float

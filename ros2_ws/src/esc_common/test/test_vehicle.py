@@ -54,6 +54,8 @@ def test_second_vehicle_is_a_yaml_file_not_code(tmp_path):
     (lambda d: d['wheels'].__setitem__('radiuss', 0.3), r"unknown field\(s\) \['radiuss'\]"),
     (lambda d: d['powertrain'].__setitem__('driven_axle', 'middle'),
      r"powertrain.driven_axle: 'middle' is not one of \['front', 'rear', 'all'\]"),
+    (lambda d: d['brakes'].__setitem__('hydraulics', 'pneumatic'),
+     r"brakes.hydraulics: 'pneumatic' is not one of \['conventional', 'by_wire'\]"),
 ])
 def test_bad_vehicle_file_is_refused_with_field_and_value(tmp_path, edit, message):
     with pytest.raises(ConfigError, match=message):

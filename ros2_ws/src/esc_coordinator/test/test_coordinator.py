@@ -7,7 +7,16 @@ import pytest
 
 from esc_common import brush_tire
 from esc_common.config import load_config
-from esc_common.signals import BIT, Mode, Saturation, StateEstimate, StateStatus, TireEstimate, YawMoment
+from esc_common.signals import (
+    BIT,
+    MasterRelative,
+    Mode,
+    Saturation,
+    StateEstimate,
+    StateStatus,
+    TireEstimate,
+    YawMoment,
+)
 from esc_common.vehicle import load_vehicle
 from esc_common.vehicle_geometry import moment_arms, positions
 from esc_coordinator.allocation import allocate, wheel_model
@@ -204,10 +213,9 @@ def test_commands_are_relative_to_the_master_cylinder_where_the_hydraulics_are(
     state = replace(turning_state(), sensor_faults=faults)
     out = coordinator.step(command(2000.0), state, TIRES, 3e6, np.zeros(4))
     assert out.master_relative is relative
-    true_master = 1e6                                   # the reading says 30 bar, the pedal 10
     applied = out.hydraulics_target()
-    if relative:
-        assert np.allclose(applied.pressure + true_master - applied.assumed_master,
-                           out.pressure - 2e6)
+    if relative:                      # the plant adds (true master - the 30 bar assumed)
+        assert isinstance(applied, MasterRelative) and applied.assumed_master == 3e6
+        assert np.array_equal(applied.pressure, out.pressure)
     else:
         assert np.array_equal(applied, out.pressure)

@@ -50,10 +50,13 @@ What replaces a faulty channel (the estimator never uses a flagged value):
   based substitute would integrate the estimator's own v_y rate and diverge), then
   passive (INVALID).
 - ``ay``: substituted by the tire-model lateral acceleration (estimator's own forces) plus
-  the model's error against the believed a_y just before the fault (low-passed over 0.1
-  s: at the limit the brush model with the identified C and mu is off the car's a_y by a
-  steady amount, which a 0.2 s outage would otherwise integrate into v_y); after a
-  cross-check fault the model alone (the samples before the flag were suspect).
+  the model's error against the a_y readings just before the fault (low-passed over 0.1
+  s, learnt while a_y, yaw rate and steering are all believed: at the limit the brush
+  model with the identified C and mu is off the car's a_y by a steady amount, which a
+  0.2 s outage would otherwise integrate into v_y). That substitute stands for a reading
+  (``MonitorResult.ay_reading``: the estimator removes the learnt offset from it as from a
+  believed one); after a cross-check fault the model alone (the samples before the flag
+  were suspect).
 - ``ax``: substituted by the derivative of the free wheels' speed, else by the wheel
   forces' a_x (above), else held (at most ``hold_max_s``, then 0).
 - ``wheel_speed[i]``: substituted by the speed the wheel would have rolling free at the
@@ -97,7 +100,7 @@ FREE_TORQUE_SLIP = 0.005  # drive/brake torque that slips a wheel by 0.5 %: stil
 BRAKED_SLIP = 0.03        # a braked axle substitutes the yaw rate up to 3 % linear slip
 STEADY_S = 0.5            # s of small r_dot and a still hand wheel: quasi-steady
 STEADY_STEER_RATE = 0.5   # rad/s of hand wheel below which it counts as held still
-AY_ERROR_GAIN = 0.2       # per sample: the tire model's a_y error, low-passed over 0.1 s
+AY_ERROR_TIME = 0.1       # s, low-pass time constant of the tire model's a_y error
 
 
 @dataclass(frozen=True)
@@ -162,6 +165,7 @@ class MonitorResult:
     passive: str = ''                 # non-empty: no usable substitute (state INVALID)
     pending: int = 0                  # of ``faulty``: this sample passed every check (the
                                       # channel is being dequalified)
+    ay_reading: bool = False          # a faulty a_y's substitute stands for a reading
 
     @property
     def cross_checked(self) -> int:
@@ -214,7 +218,8 @@ class SensorMonitor:
         self._mu = vehicle.mu_prior
         self._model_ax: float | None = None    # the estimator's wheel-force a_x (last step)
         self._yaw_out: float | None = None      # the yaw rate handed on last step
-        self._ay_model_error = 0.0   # believed a_y - tire-model a_y, low-passed (substitute)
+        self._ay_model_error = 0.0   # a_y reading - tire-model a_y, low-passed (substitute)
+        self._ay_error_gain = 1.0 - math.exp(-config.period / AY_ERROR_TIME)
         self._steer_gradient = understeer_gradient(
             vehicle, vehicle.cornering_stiffness_front, vehicle.cornering_stiffness_rear)
 
@@ -265,7 +270,9 @@ class SensorMonitor:
                     self._debounce(index, name, reason, values[name], s.time, name in confirmed)
         result = self._substitute(s, values, vx, model_ay)
         for name, sig in self.signals.items():
-            if sig.faulty and not failures[name] and sig.suspect_since is None:
+            # (after a cross-check fault only the samples the cross-check confirmed)
+            if sig.faulty and not failures[name] and sig.suspect_since is None \
+                    and (sig.reason != 'cross_check' or name in confirmed):
                 result.pending |= BIT[name]
         return result
 
@@ -479,9 +486,12 @@ class SensorMonitor:
                 reasons[name] = sig.reason + (' (latched)' if sig.latched else '')
             if sig.latched:
                 latched |= BIT[name]
-        if model_ay is not None and not self.signals['ay'].faulty \
-                and self.signals['ay'].suspect_since is None and not math.isnan(values['ay']):
-            self._ay_model_error += AY_ERROR_GAIN * (values['ay'] - model_ay - self._ay_model_error)
+        lateral = ('ay', 'yaw_rate', 'steering_wheel_angle')
+        if model_ay is not None and math.isfinite(model_ay) and math.isfinite(values['ay']) \
+                and not any(self.signals[n].faulty or self.signals[n].suspect_since is not None
+                            for n in lateral):
+            self._ay_model_error += self._ay_error_gain * (values['ay'] - model_ay
+                                                           - self._ay_model_error)
         if not faulty:
             self._yaw_out = float(s.yaw_rate)
             return MonitorResult(s, 0, latched)
@@ -518,6 +528,7 @@ class SensorMonitor:
             else:
                 passive.append(f'yaw_rate faulty ({self.signals["yaw_rate"].reason}), no reference')
         self._yaw_out = out['yaw_rate']
+        ay_reading = False
         if not good['ay']:
             if model_ay is None:
                 passive.append('ay faulty before the tire model has a state')
@@ -525,6 +536,7 @@ class SensorMonitor:
                 out['ay'] = model_ay       # (the samples before the flag were suspect)
             else:
                 out['ay'] = model_ay + self._ay_model_error
+                ay_reading = True
         if not good['ax']:
             held = self._held('ax', s.time)
             if self._wheel_ref_speed is not None:
@@ -540,7 +552,8 @@ class SensorMonitor:
             master_cylinder_pressure=out['master_cylinder_pressure'],
             brake_pressure=np.array([out[f'brake_pressure[{i}]'] for i in range(4)]),
             ax=out['ax'], ay=out['ay'], yaw_rate=out['yaw_rate'])
-        return MonitorResult(believed, faulty, latched, reasons, '; '.join(passive))
+        return MonitorResult(believed, faulty, latched, reasons, '; '.join(passive),
+                             ay_reading=ay_reading)
 
     def _held(self, name: str, t: float) -> float | None:
         """The channel's last plausible value if it is at most hold_max_s old, else None."""

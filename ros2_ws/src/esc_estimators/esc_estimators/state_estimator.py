@@ -233,7 +233,8 @@ class VehicleStateEstimator:
                                    self._wheel_started, dt, self._wheel_alpha)
         self._wheel_started = True
         wdot = self._wheel_acc
-        ay = (s.ay - (off.ay if good['ay'] else 0.0)) \
+        reading = good['ay'] or checked.ay_reading          # (a reading has the sensor's offset)
+        ay = (s.ay - (off.ay if reading else 0.0)) \
             / (1.0 + GRAVITY * self._roll_gain)             # accelerometer rolls with the body
         ax = s.ax
         rw = v.wheel_radius
@@ -334,8 +335,8 @@ class VehicleStateEstimator:
         docstring); a failing sample of the flagged channel discards it."""
         if checked.pending & BIT['ay']:
             believed = (raw.ay - off.ay) / (1.0 + GRAVITY * self._roll_gain)
-            self._dequalified_vy = (1.0 - gain) * self._dequalified_vy \
-                + self.cfg.period * (believed - ay)
+            self._dequalified_vy = (1.0 - gain) * (self._dequalified_vy
+                                                   + self.cfg.period * (believed - ay))
         elif checked.faulty & BIT['ay']:
             self._dequalified_vy = 0.0
 

@@ -76,3 +76,26 @@ def test_nan_sensor_at_start_is_passive_naming_the_field_then_recovers():
     assert StateStatus.INVALID not in statuses[ok_from:] and all(
         s == StateStatus.OK for s in statuses[ok_from:])
     assert abs(ok_from * CFG.period - CFG.dequalification_s) <= 2 * CFG.period
+
+
+def test_a_dropped_lateral_acceleration_costs_v_y_nothing_once_believed_again():
+    """One NaN a_y sample at the limit (open loop, paper high-mu turn, 2.5 s): v_y integrates
+    the substitute while a_y is dequalified; once it is believed again the samples that
+    dequalified it are credited to v_y, so the side slip is the fault-free estimate's
+    (without the credit 0.07 deg off, and at the limit the tire model would not pull it back)."""
+    def estimates(bad_step):
+        est, ident, states = VehicleStateEstimator(VEHICLE, CFG), TireIdentifier(VEHICLE, ID_CFG), []
+
+        def observe(sample):
+            if sample.step == bad_step:
+                sample = replace(sample, ay=math.nan)
+            states.append(est.update(sample, ident.last))
+            ident.update(states[-1])
+        run(make_plant('paper_high_mu_turn_brake'), observe)
+        return states
+    clean, faulty = estimates(-1), estimates(125)
+    end = next(k for k in range(125, len(faulty)) if not faulty[k].sensor_faults)
+    assert all(faulty[k].sensor_faults for k in range(125, end))
+    assert not faulty[124].sensor_faults and end - 125 == round(CFG.dequalification_s / CFG.period) + 1
+    after = range(end, end + 15)
+    assert max(abs(math.degrees(faulty[k].beta - clean[k].beta)) for k in after) < 0.01
