@@ -524,7 +524,7 @@ class SensorMonitor:
             if r_wheel is not None:
                 out['yaw_rate'] = r_wheel
             elif self._yaw_out is not None and self._held('yaw_rate', s.time) is not None:
-                out['yaw_rate'] = self._yaw_out                   # hold the last believed r
+                out['yaw_rate'] = self._yaw_out     # hold the last r handed on (gyro or substitute)
             else:
                 passive.append(f'yaw_rate faulty ({self.signals["yaw_rate"].reason}), no reference')
         self._yaw_out = out['yaw_rate']
