@@ -268,6 +268,7 @@ class SensorMonitor:
             for index, (name, reason) in enumerate(failures.items()):
                 if attention[index]:
                     self._debounce(index, name, reason, values[name], s.time, name in confirmed)
+        self._learn_ay_model_error(values['ay'], model_ay)
         result = self._substitute(s, values, vx, model_ay)
         for name, sig in self.signals.items():
             # (after a cross-check fault only the samples the cross-check confirmed)
@@ -474,6 +475,16 @@ class SensorMonitor:
             # (a suspect sample is no hold value)
             self._last_good[index], self._last_good_time[index] = x, t
 
+    def _learn_ay_model_error(self, ay: float, model_ay: float | None) -> None:
+        """Low-pass the a_y reading's difference from the tire model's a_y (the a_y
+        substitute's correction) while a_y, yaw rate and steering are believed and
+        unsuspected: like a hold value, it never comes from a doubtful sample."""
+        if model_ay is None or not (math.isfinite(model_ay) and math.isfinite(ay)) or any(
+                self.signals[n].faulty or self.signals[n].suspect_since is not None
+                for n in ('ay', 'yaw_rate', 'steering_wheel_angle')):
+            return
+        self._ay_model_error += self._ay_error_gain * (ay - model_ay - self._ay_model_error)
+
     # ---- substitution -----------------------------------------------------------------
     def _substitute(self, s: SensorSample, values: dict[str, float], vx: float | None,
                     model_ay: float | None) -> MonitorResult:
@@ -486,12 +497,6 @@ class SensorMonitor:
                 reasons[name] = sig.reason + (' (latched)' if sig.latched else '')
             if sig.latched:
                 latched |= BIT[name]
-        lateral = ('ay', 'yaw_rate', 'steering_wheel_angle')
-        if model_ay is not None and math.isfinite(model_ay) and math.isfinite(values['ay']) \
-                and not any(self.signals[n].faulty or self.signals[n].suspect_since is not None
-                            for n in lateral):
-            self._ay_model_error += self._ay_error_gain * (values['ay'] - model_ay
-                                                           - self._ay_model_error)
         if not faulty:
             self._yaw_out = float(s.yaw_rate)
             return MonitorResult(s, 0, latched)

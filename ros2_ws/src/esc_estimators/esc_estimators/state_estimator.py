@@ -234,8 +234,7 @@ class VehicleStateEstimator:
         self._wheel_started = True
         wdot = self._wheel_acc
         reading = good['ay'] or checked.ay_reading          # (a reading has the sensor's offset)
-        ay = (s.ay - (off.ay if reading else 0.0)) \
-            / (1.0 + GRAVITY * self._roll_gain)             # accelerometer rolls with the body
+        ay = self._body_ay(s.ay, off.ay if reading else 0.0)
         ax = s.ax
         rw = v.wheel_radius
 
@@ -329,12 +328,17 @@ class VehicleStateEstimator:
         self._init_vy = True
         self._dequalified_vy = 0.0
 
+    def _body_ay(self, reading: float, offset: float) -> float:
+        """The body's a_y from an accelerometer reading less its offset (the sensor rolls
+        with the body)."""
+        return (reading - offset) / (1.0 + GRAVITY * self._roll_gain)
+
     def _keep_dequalified(self, raw: SensorSample, checked: MonitorResult, off: Offsets,
                           ay: float, gain: float) -> None:
         """Carry what the samples of a_y being dequalified would have added to v_y (module
         docstring); a failing sample of the flagged channel discards it."""
         if checked.pending & BIT['ay']:
-            believed = (raw.ay - off.ay) / (1.0 + GRAVITY * self._roll_gain)
+            believed = self._body_ay(raw.ay, off.ay)
             self._dequalified_vy = (1.0 - gain) * (self._dequalified_vy
                                                    + self.cfg.period * (believed - ay))
         elif checked.faulty & BIT['ay']:
