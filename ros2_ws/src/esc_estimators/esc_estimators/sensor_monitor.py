@@ -14,7 +14,11 @@ Every signal of a SensorSample is checked before the estimator believes it:
      hand wheel still for 0.5 s, which excludes the spin-in and the transients, where
      a_y / v_x legitimately differs from r by beta_dot) and yaws no more than the steering
      asks, |r| <= |r_ss(delta)| + tolerance (a slide being caught with the hand wheel
-     still: beta decays at several m/s^2 of v_y').
+     still: beta decays at several m/s^2 of v_y'). Where no axle rolls free (every wheel
+     braked) the tire model's a_y, plus the error it had against the believed readings,
+     takes the wheels' place when it agrees with r v_x. A flagged a_y is confirmed again
+     only by agreement within half the tolerance (hysteresis: a fault near the tolerance
+     would otherwise be believed again while it lasts).
    - steering against the bicycle model r = v_x delta / (L + K_us v_x^2), in the linear
      range only (|a_y| below half the friction limit, quasi-steady), when the yaw rate
      and the wheel reference agree.
@@ -217,6 +221,7 @@ class SensorMonitor:
         self._fz = self._static_fz
         self._mu = vehicle.mu_prior
         self._model_ax: float | None = None    # the estimator's wheel-force a_x (last step)
+        self._model_ay: float | None = None    # its tire-model a_y plus the learnt error
         self._yaw_out: float | None = None      # the yaw rate handed on last step
         self._ay_model_error = 0.0   # a_y reading - tire-model a_y, low-passed (substitute)
         self._ay_error_gain = 1.0 - math.exp(-config.period / AY_ERROR_TIME)
@@ -248,6 +253,8 @@ class SensorMonitor:
         self._fz = self._static_fz if fz is None else np.asarray(fz, dtype=float)
         self._mu = mu
         self._model_ax = model_ax
+        self._model_ay = model_ay + self._ay_model_error \
+            if model_ay is not None and math.isfinite(model_ay) else None
         self.wheel_yaw_rate = None
         x = self._values(s)
         values = dict(zip(SIGNALS, x.tolist(), strict=True))
@@ -300,10 +307,10 @@ class SensorMonitor:
         suspects: dict[str, str] = {}
         confirmed: set[str] = set()
 
-        def test(name: str, fails: bool) -> None:
+        def test(name: str, fails: bool, confirms: bool = True) -> None:
             if fails:
                 suspects[name] = 'cross_check'
-            else:
+            elif confirms:
                 confirmed.add(name)
         if r_wheel is not None and not failures['yaw_rate']:
             off_wheel = abs(r - r_wheel)
@@ -320,10 +327,19 @@ class SensorMonitor:
         # hand wheel still and r' small)
         yawing_beyond = not ref['steering_wheel_angle'] or abs(r) > abs(r_model) + tol \
             or (r * r_model < 0.0 and abs(r) > tol)          # (against a counter-steer too)
-        if r_wheel is not None and ref['yaw_rate'] and steady and not failures['ay'] \
-                and abs(r - r_wheel) < 0.5 * tol and not yawing_beyond:
-            test('ay', abs(ay - r * vx) > cfg.lateral_tolerance
-                 and abs(ay - r_wheel * vx) > cfg.lateral_tolerance)
+        if ref['yaw_rate'] and steady and not failures['ay'] and not yawing_beyond:
+            lat = cfg.lateral_tolerance
+            # (a flag is lifted only by agreement within half the tolerance: a fault near
+            # the tolerance would otherwise be believed again while it lasts)
+            if r_wheel is not None:
+                if abs(r - r_wheel) < 0.5 * tol:
+                    off = min(abs(ay - r * vx), abs(ay - r_wheel * vx))
+                    test('ay', off > lat, off < 0.5 * lat)
+            elif self._model_ay is not None and abs(r * vx - self._model_ay) < 0.5 * lat:
+                # no free axle (every wheel braked): the tire model's a_y, with the error
+                # it had against the believed readings, is the second reference
+                off = min(abs(ay - r * vx), abs(ay - self._model_ay))
+                test('ay', off > lat, off < 0.5 * lat)
         if r_wheel is not None and ref['yaw_rate'] and ref['ay'] and steady \
                 and not failures['steering_wheel_angle'] and abs(r - r_wheel) < tol \
                 and abs(ay) < 0.4 * self._mu * GRAVITY:
