@@ -59,8 +59,9 @@ What replaces a faulty channel (the estimator never uses a flagged value):
   model with the identified C and mu is off the car's a_y by a steady amount, which a
   0.2 s outage would otherwise integrate into v_y). That substitute stands for a reading
   (``MonitorResult.ay_reading``: the estimator removes the learnt offset from it as from a
-  believed one); after a cross-check fault the model alone (the samples before the flag
-  were suspect).
+  believed one); after a cross-check fault the model alone if that error is beyond the
+  cross-check's tolerance (the error was then learnt from samples the fault had already
+  corrupted: a fault that v_y' hid from the check for a while).
 - ``ax``: substituted by the derivative of the free wheels' speed, else by the wheel
   forces' a_x (above), else held (at most ``hold_max_s``, then 0).
 - ``wheel_speed[i]``: substituted by the speed the wheel would have rolling free at the
@@ -553,8 +554,9 @@ class SensorMonitor:
         if not good['ay']:
             if model_ay is None:
                 passive.append('ay faulty before the tire model has a state')
-            elif self.signals['ay'].reason == 'cross_check':
-                out['ay'] = model_ay       # (the samples before the flag were suspect)
+            elif self.signals['ay'].reason == 'cross_check' \
+                    and abs(self._ay_model_error) >= self.cfg.lateral_tolerance:
+                out['ay'] = model_ay       # (the error came from the faulty samples)
             else:
                 out['ay'] = model_ay + self._ay_model_error
                 ay_reading = True
