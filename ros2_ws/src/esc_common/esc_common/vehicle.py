@@ -160,6 +160,15 @@ class CarData:
         rear = 0.5 * self.mass * GRAVITY * self.lf / self.wheelbase
         return (front, front, rear, rear)
 
+    def roll_gain(self) -> float:
+        """rad of steady body roll per m/s^2 of lateral acceleration: m_s h_s / (K_phi -
+        m_s g h_s), h_s the C.G. height above the roll axis."""
+        hrc = (self.roll_centre_height_front * self.lr + self.roll_centre_height_rear * self.lf) \
+            / self.wheelbase
+        hs = self.cg_height - hrc
+        k = self.roll_stiffness_front + self.roll_stiffness_rear
+        return self.sprung_mass * hs / (k - self.sprung_mass * GRAVITY * hs)
+
     def scaled(self, mass: float = 1.0, yaw_inertia: float = 1.0, lf: float = 1.0) -> Self:
         """A copy (same type) with mass, I_z and C.G. position scaled (model-mismatch
         studies)."""

@@ -29,7 +29,7 @@ estimator:
     hold_max_s: 1.0               # longest hold of a channel without a substitute
     yaw_rate_tolerance: 0.1       # rad/s
     yaw_rate_tolerance_rel: 0.2
-    lateral_tolerance: 2.5        # m/s^2
+    lateral_tolerance: 2.0        # m/s^2
     steady_yaw_acceleration: 0.3  # rad/s^2 (1.0 read a slide being caught, beta decaying, as an a_y fault)
     wheel_tolerance: 0.25
     longitudinal_tolerance: 2.5   # m/s^2

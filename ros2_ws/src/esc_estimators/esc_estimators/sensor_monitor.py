@@ -14,11 +14,14 @@ Every signal of a SensorSample is checked before the estimator believes it:
      hand wheel still for 0.5 s, which excludes the spin-in and the transients, where
      a_y / v_x legitimately differs from r by beta_dot) and yaws no more than the steering
      asks, |r| <= |r_ss(delta)| + tolerance (a slide being caught with the hand wheel
-     still: beta decays at several m/s^2 of v_y'). Where no axle rolls free (every wheel
-     braked) the tire model's a_y, plus the error it had against the believed readings,
-     takes the wheels' place when it agrees with r v_x. A flagged a_y is confirmed again
-     only by agreement within half the tolerance (hysteresis: a fault near the tolerance
-     would otherwise be believed again while it lasts).
+     still: beta decays at several m/s^2 of v_y'). Compared as the rolling sensor reads
+     (r v_x (1 + g k_roll), the sensor's offset of at most a few tenths of the tolerance
+     left out). Where no axle rolls free and believed (every wheel braked, driven or one of
+     each axle not believed) the tire model's a_y, plus the error it had against the
+     believed readings, takes the wheels' place when it agrees with r v_x within half the
+     tolerance (it rests on the gyro alone then). A flagged a_y is confirmed only by
+     agreement within half the tolerance (hysteresis); a sample between the two neither
+     confirms nor counts as untestable.
    - steering against the bicycle model r = v_x delta / (L + K_us v_x^2), in the linear
      range only (|a_y| below half the friction limit, quasi-steady), when the yaw rate
      and the wheel reference agree.
@@ -34,7 +37,7 @@ Every signal of a SensorSample is checked before the estimator believes it:
      drag and rolling resistance: 0.2-0.4 m/s^2 on the shipped runs of both cars (0.9
      m/s^2 under ABS cycling on split mu), well inside the tolerance.
    Smallest detectable faults (defaults): yaw rate off by 0.1 rad/s + 20 %; a_y off by
-   2.5 m/s^2 when steady; a wheel speed off by 25 % when free; a_x off by 2.5 m/s^2
+   2.0 m/s^2 when steady; a wheel speed off by 25 % when free; a_x off by 2.5 m/s^2
    against the free wheels, by 1 m/s^2 + 15 % against the wheel forces; any step change
    beyond the rate limits in one sample.
 3. **Debounce**: a channel that failed is *faulty* until it has been plausible again,
@@ -60,8 +63,9 @@ What replaces a faulty channel (the estimator never uses a flagged value):
   0.2 s outage would otherwise integrate into v_y). That substitute stands for a reading
   (``MonitorResult.ay_reading``: the estimator removes the learnt offset from it as from a
   believed one); after a cross-check fault the model alone if that error is beyond the
-  cross-check's tolerance (the error was then learnt from samples the fault had already
-  corrupted: a fault that v_y' hid from the check for a while).
+  cross-check's tolerance (a bound, not a proof: an error that large is taken for the
+  fault's, learnt while v_y' hid the fault from the check; a smaller corrupted share is
+  kept).
 - ``ax``: substituted by the derivative of the free wheels' speed, else by the wheel
   forces' a_x (above), else held (at most ``hold_max_s``, then 0).
 - ``wheel_speed[i]``: substituted by the speed the wheel would have rolling free at the
@@ -223,6 +227,8 @@ class SensorMonitor:
         self._mu = vehicle.mu_prior
         self._model_ax: float | None = None    # the estimator's wheel-force a_x (last step)
         self._model_ay: float | None = None    # its tire-model a_y plus the learnt error
+        self._roll_gain = vehicle.roll_gain()
+        self._undecided: set[str] = set()      # tested, neither failing nor confirmed
         self._yaw_out: float | None = None      # the yaw rate handed on last step
         self._ay_model_error = 0.0   # a_y reading - tire-model a_y, low-passed (substitute)
         self._ay_error_gain = 1.0 - math.exp(-config.period / AY_ERROR_TIME)
@@ -263,6 +269,7 @@ class SensorMonitor:
                               self._last_good_time, s.time, self.cfg.period)
         failures = dict(zip(SIGNALS, [REASONS[c] for c in codes.tolist()], strict=True))
         confirmed: set[str] = set()
+        self._undecided = set()
         if vx is not None and vx > MIN_CHECK_SPEED:
             confirmed = self._cross_checks(s, values, failures, vx, yaw_acceleration)
         # a plausible channel that is neither flagged nor suspect only renews its hold
@@ -300,7 +307,8 @@ class SensorMonitor:
         cfg, v = self.cfg, self.v
         ref = {n: not failures[n] and not self.signals[n].faulty for n in SIGNALS}
         r = values['yaw_rate']
-        ay = values['ay']                    # (its roll term is small against the tolerance)
+        ay = values['ay']
+        rolled = 1.0 + GRAVITY * self._roll_gain     # a body a_y as the rolling sensor reads it
         r_wheel = self._wheel_yaw_rate(values, ref)
         self.wheel_yaw_rate = r_wheel
         tol = cfg.yaw_rate_tolerance + cfg.yaw_rate_tolerance_rel * abs(r)
@@ -313,6 +321,8 @@ class SensorMonitor:
                 suspects[name] = 'cross_check'
             elif confirms:
                 confirmed.add(name)
+            else:
+                self._undecided.add(name)
         if r_wheel is not None and not failures['yaw_rate']:
             off_wheel = abs(r - r_wheel)
             if not ref['ay']:
@@ -330,16 +340,18 @@ class SensorMonitor:
             or (r * r_model < 0.0 and abs(r) > tol)          # (against a counter-steer too)
         if ref['yaw_rate'] and steady and not failures['ay'] and not yawing_beyond:
             lat = cfg.lateral_tolerance
-            # (a flag is lifted only by agreement within half the tolerance: a fault near
-            # the tolerance would otherwise be believed again while it lasts)
+            # (in the reading's units: the sensor's offset, at most a few tenths of the
+            # tolerance, is left out)
             if r_wheel is not None:
                 if abs(r - r_wheel) < 0.5 * tol:
-                    off = min(abs(ay - r * vx), abs(ay - r_wheel * vx))
+                    off = min(abs(ay - r * vx * rolled), abs(ay - r_wheel * vx * rolled))
                     test('ay', off > lat, off < 0.5 * lat)
-            elif self._model_ay is not None and abs(r * vx - self._model_ay) < 0.5 * lat:
-                # no free axle (every wheel braked): the tire model's a_y, with the error
-                # it had against the believed readings, is the second reference
-                off = min(abs(ay - r * vx), abs(ay - self._model_ay))
+            elif self._model_ay is not None \
+                    and abs(r * vx * rolled - self._model_ay) < 0.5 * lat:
+                # no free axle (a wheel braked, driven or not believed on each): the tire
+                # model's a_y, with the error it had against the believed readings, is the
+                # second reference
+                off = min(abs(ay - r * vx * rolled), abs(ay - self._model_ay))
                 test('ay', off > lat, off < 0.5 * lat)
         if r_wheel is not None and ref['yaw_rate'] and ref['ay'] and steady \
                 and not failures['steering_wheel_angle'] and abs(r - r_wheel) < tol \
@@ -471,11 +483,12 @@ class SensorMonitor:
             return
         if sig.faulty:
             if sig.reason == 'cross_check' and not confirmed:
-                # not confirmed: refuted (the check fails) or not testable (its references
-                # missing); untestable for hold_max_s with plausible values, it is believed
-                # again rather than keep the ESC passive (a new failure flags it again)
+                # not confirmed: refuted (the check fails or agrees only within its
+                # hysteresis band) or not testable (its references missing); untestable for
+                # hold_max_s with plausible values, it is believed again rather than keep the
+                # ESC passive (a new failure flags it again)
                 sig.plausible_since = None
-                if sig.suspect_since is not None:
+                if sig.suspect_since is not None or name in self._undecided:
                     sig.unrefuted_since = None
                     return
                 if sig.unrefuted_since is None:

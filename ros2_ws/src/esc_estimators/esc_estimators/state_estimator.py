@@ -127,7 +127,7 @@ class VehicleStateEstimator:
         self.x, self.y = positions(vehicle)
         self.kb = np.array(vehicle.brake_gains)
         self.drive_share = np.array(vehicle.drive_share)
-        self._roll_gain = self._static_roll_gain(vehicle)
+        self._roll_gain = vehicle.roll_gain()
         self._lateral_transfer = self._lateral_transfer_per_ay(vehicle)
         self._yaw_acc = FilteredDerivative(config.period, config.derivative_cutoff_hz)
         self._wheel_alpha = FilteredDerivative(config.period, config.derivative_cutoff_hz).alpha
@@ -157,14 +157,6 @@ class VehicleStateEstimator:
         self._fz: np.ndarray | None = None
         self._faulty = 0
         self._dequalified_vy = 0.0    # m/s, the a_y samples being dequalified (docstring)
-
-    @staticmethod
-    def _static_roll_gain(v: VehicleParams) -> float:
-        """rad per m/s^2 of steady roll: m_s h_s / (K_phi - m_s g h_s)."""
-        hrc = (v.roll_centre_height_front * v.lr + v.roll_centre_height_rear * v.lf) / v.wheelbase
-        hs = v.cg_height - hrc
-        k = v.roll_stiffness_front + v.roll_stiffness_rear
-        return v.sprung_mass * hs / (k - v.sprung_mass * GRAVITY * hs)
 
     def _lateral_transfer_per_ay(self, v: VehicleParams) -> tuple[float, float]:
         """Steady load transfer (N per m/s^2) on the front and rear axle (left -, right +)."""
@@ -233,8 +225,9 @@ class VehicleStateEstimator:
                                    self._wheel_started, dt, self._wheel_alpha)
         self._wheel_started = True
         wdot = self._wheel_acc
-        reading = good['ay'] or checked.ay_reading          # (a reading has the sensor's offset)
-        ay = self._body_ay(s.ay, off.ay if reading else 0.0)
+        # (a reading, or a substitute standing for one, has the sensor's offset and roll; the
+        # tire model's a_y alone is the body's)
+        ay = self._body_ay(s.ay, off.ay) if good['ay'] or checked.ay_reading else s.ay
         ax = s.ax
         rw = v.wheel_radius
 

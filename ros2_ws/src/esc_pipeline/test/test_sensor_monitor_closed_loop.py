@@ -169,8 +169,7 @@ def test_a_y_bias_while_every_wheel_brakes_is_caught_by_the_tire_model():
     """+3 m/s^2 on a_y while the driver brakes in the turn (no wheel rolls free, so no
     wheel yaw rate to judge it by): the gyro's r v_x and the tire model's a_y agree and
     a_y disagrees with both, so it is flagged within 0.2 s (it went undetected for the
-    whole second before) and is not believed again while biased (a flag is lifted only by
-    agreement within half the tolerance)."""
+    whole second before) and is not believed again while biased."""
     _, outs, pipeline = closed_loop(HIGH, window(4.2, 5.2, ay=lambda s: s.ay + 3.0))
     flagged = [o.state.time for o in outs if o.state.sensor_faults & BIT['ay']]
     assert flagged and 4.2 <= flagged[0] <= 4.4
