@@ -227,8 +227,7 @@ class SensorMonitor:
         self._mu = vehicle.mu_prior
         self._model_ax: float | None = None    # the estimator's wheel-force a_x (last step)
         self._model_ay: float | None = None    # its tire-model a_y plus the learnt error
-        self._roll_gain = vehicle.roll_gain()
-        self._undecided: set[str] = set()      # tested, neither failing nor confirmed
+        self._rolled = 1.0 + GRAVITY * vehicle.roll_gain()   # reading per body a_y (roll)
         self._yaw_out: float | None = None      # the yaw rate handed on last step
         self._ay_model_error = 0.0   # a_y reading - tire-model a_y, low-passed (substitute)
         self._ay_error_gain = 1.0 - math.exp(-config.period / AY_ERROR_TIME)
@@ -269,9 +268,9 @@ class SensorMonitor:
                               self._last_good_time, s.time, self.cfg.period)
         failures = dict(zip(SIGNALS, [REASONS[c] for c in codes.tolist()], strict=True))
         confirmed: set[str] = set()
-        self._undecided = set()
+        undecided: set[str] = set()
         if vx is not None and vx > MIN_CHECK_SPEED:
-            confirmed = self._cross_checks(s, values, failures, vx, yaw_acceleration)
+            confirmed, undecided = self._cross_checks(s, values, failures, vx, yaw_acceleration)
         # a plausible channel that is neither flagged nor suspect only renews its hold
         # value; the others go through the debounce
         attention = [bool(reason) or sig.faulty or sig.suspect_since is not None
@@ -282,7 +281,8 @@ class SensorMonitor:
         if any(attention):
             for index, (name, reason) in enumerate(failures.items()):
                 if attention[index]:
-                    self._debounce(index, name, reason, values[name], s.time, name in confirmed)
+                    self._debounce(index, name, reason, values[name], s.time, name in confirmed,
+                                   name in undecided)
         self._learn_ay_model_error(values['ay'], model_ay)
         result = self._substitute(s, values, vx, model_ay)
         for name, sig in self.signals.items():
@@ -299,22 +299,23 @@ class SensorMonitor:
                          s.ax, s.ay, s.yaw_rate, *s.wheel_speed, *s.brake_pressure], dtype=float)
 
     def _cross_checks(self, s: SensorSample, values: dict[str, float], failures: dict[str, str],
-                      vx: float, rdot: float) -> set[str]:
+                      vx: float, rdot: float) -> tuple[set[str], set[str]]:
         """Model cross-checks; a channel failing one for qualification_s gets it as its
-        failure. Returns the channels a cross-check confirmed in this sample. A channel is
-        tested whether or not it is flagged (so a flag can be confirmed or lifted); only
-        believed channels serve as references."""
+        failure. Returns the channels a cross-check confirmed in this sample, and those it
+        tested that agreed only within a hysteresis band (neither confirmed nor refuted). A
+        channel is tested whether or not it is flagged (so a flag can be confirmed or
+        lifted); only believed channels serve as references."""
         cfg, v = self.cfg, self.v
         ref = {n: not failures[n] and not self.signals[n].faulty for n in SIGNALS}
         r = values['yaw_rate']
         ay = values['ay']
-        rolled = 1.0 + GRAVITY * self._roll_gain     # a body a_y as the rolling sensor reads it
         r_wheel = self._wheel_yaw_rate(values, ref)
         self.wheel_yaw_rate = r_wheel
         tol = cfg.yaw_rate_tolerance + cfg.yaw_rate_tolerance_rel * abs(r)
         steady = self._steady(s, values, rdot)
         suspects: dict[str, str] = {}
         confirmed: set[str] = set()
+        undecided: set[str] = set()     # tested, within the hysteresis band
 
         def test(name: str, fails: bool, confirms: bool = True) -> None:
             if fails:
@@ -322,7 +323,7 @@ class SensorMonitor:
             elif confirms:
                 confirmed.add(name)
             else:
-                self._undecided.add(name)
+                undecided.add(name)
         if r_wheel is not None and not failures['yaw_rate']:
             off_wheel = abs(r - r_wheel)
             if not ref['ay']:
@@ -342,16 +343,18 @@ class SensorMonitor:
             lat = cfg.lateral_tolerance
             # (in the reading's units: the sensor's offset, at most a few tenths of the
             # tolerance, is left out)
+            gyro_ay = r * vx * self._rolled
+            second = None
             if r_wheel is not None:
                 if abs(r - r_wheel) < 0.5 * tol:
-                    off = min(abs(ay - r * vx * rolled), abs(ay - r_wheel * vx * rolled))
-                    test('ay', off > lat, off < 0.5 * lat)
-            elif self._model_ay is not None \
-                    and abs(r * vx * rolled - self._model_ay) < 0.5 * lat:
+                    second = r_wheel * vx * self._rolled
+            elif self._model_ay is not None and abs(gyro_ay - self._model_ay) < 0.5 * lat:
                 # no free axle (a wheel braked, driven or not believed on each): the tire
                 # model's a_y, with the error it had against the believed readings, is the
                 # second reference
-                off = min(abs(ay - r * vx * rolled), abs(ay - self._model_ay))
+                second = self._model_ay
+            if second is not None:
+                off = min(abs(ay - gyro_ay), abs(ay - second))
                 test('ay', off > lat, off < 0.5 * lat)
         if r_wheel is not None and ref['yaw_rate'] and ref['ay'] and steady \
                 and not failures['steering_wheel_angle'] and abs(r - r_wheel) < tol \
@@ -370,7 +373,7 @@ class SensorMonitor:
                     failures[name] = suspects[name]
             else:
                 sig.suspect_since = None
-        return confirmed
+        return confirmed, undecided
 
     def _steady(self, s: SensorSample, values: dict[str, float], rdot: float) -> bool:
         """Quasi-steady for STEADY_S: small r_dot and a hand wheel held still (where
@@ -462,9 +465,10 @@ class SensorMonitor:
         return tested
 
     def _debounce(self, index: int, name: str, reason: str, x: float, t: float,
-                  confirmed: bool) -> None:
+                  confirmed: bool, undecided: bool) -> None:
         """Flag on a failure; lift the flag after dequalification_s of plausible samples,
-        which for a cross-check fault means samples its cross-check confirmed."""
+        which for a cross-check fault means samples its cross-check confirmed (``undecided``:
+        tested, agreeing only within the hysteresis band, so not untestable either)."""
         sig = self.signals[name]
         if reason:
             code = f'{name}:{reason}'
@@ -488,7 +492,7 @@ class SensorMonitor:
                 # hold_max_s with plausible values, it is believed again rather than keep the
                 # ESC passive (a new failure flags it again)
                 sig.plausible_since = None
-                if sig.suspect_since is not None or name in self._undecided:
+                if sig.suspect_since is not None or undecided:
                     sig.unrefuted_since = None
                     return
                 if sig.unrefuted_since is None:
