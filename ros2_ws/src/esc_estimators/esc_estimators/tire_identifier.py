@@ -78,6 +78,23 @@ still holds: what the forces proved in the last ``floor_memory_s`` wins). (Appli
 every state it lowers the fault-free high-mu peak |beta| from 3.58 to 3.14 deg, the
 conventional MPC's from 6.16 to 5.06, and the paper's equal-effort claim no longer
 holds: kept to the unconverged states for now.)
+Friction from the slip-angle difference. A road that turns slippery under a held turn can
+leave the car at 85 % of the new grip without any axle's state looking bent: v_y comes
+from the brush inverse at the old mu, so the state's slip angles say the tires are linear
+(mu_step_turn: 0.85 -> 0.3 at 60 km/h, mu stayed 1.0). (I1) sees it, since it needs no v_y:
+with the learnt C and b, (I2) predicts
+    z(mu) = s(F_yf, mu_y,f F_zf) / C_f - s(F_yr, mu_y,r F_zr) / C_r + b,              (I3)
+which grows as the road's mu falls wherever one axle bends more than the other (the front,
+in an understeering car, and the front first when the car drives onto the patch). With
+the hand wheel held (``limit_steady_s``) and both axles below ``linear_utilisation`` of the
+current mu (the region where the bent test above is blind), a shortfall z - z(mu) beyond
+``noise_significance`` sigma, sigma^2 = R + h' P h (what C and b are still uncertain by:
+from the priors nothing is significant), is a measurement of the road's mu: the highest mu
+in [floor, mu) that closes (I3) (a scan, then bisection), with variance sigma^2 / (dz/dmu)^2;
+each axle takes it as a Kalman step (one road under both). It only ever lowers mu (the
+other side is the bent test's and the floor's; overestimated friction is the dangerous
+side). A car that bends both axles alike (near-neutral steer) gives (I3) little to see:
+the SUV's shortfall on the same step is 0.05 deg against a threshold of 0.18.
 ``confidence`` = 1 - sqrt(variance of the fused mu / its initial variance, which is half
 an axle's): 0 before any data.
 
@@ -116,6 +133,9 @@ TAUGHT_FRACTION = 1e-3
 #: samples after the matched filters (re)start before C is taught (r' needs two samples and
 #: its low-pass a few more; the slips' lags start from zero)
 WARM_UP_STEPS = 5
+#: mu grid points scanned for the highest root of (I3), and bisections on the bracket found
+SLIP_DIFFERENCE_GRID = 12
+SLIP_DIFFERENCE_BISECTIONS = 12
 
 
 @dataclass(frozen=True)
@@ -258,6 +278,17 @@ class FrictionIdentifier:
         lo, hi = cfg.mu_bounds
         self.theta = min(max(self.theta, lo / self.scale), hi / self.scale)
         return True
+
+    def measure(self, mu: float, variance: float) -> None:
+        """A measurement of mu (absolute) with its variance, from (I3): a Kalman step that
+        only lowers mu (module docstring)."""
+        self.var = min(self.var + self.cfg.process_noise, self.cfg.initial_covariance)
+        scaled_variance = variance / self.scale ** 2
+        gain = self.var / (self.var + scaled_variance)
+        self.theta = min(self.theta, self.theta + gain * (mu / self.scale - self.theta))
+        self.var *= 1.0 - gain
+        lo, hi = self.cfg.mu_bounds
+        self.theta = min(max(self.theta, lo / self.scale), hi / self.scale)
 
     def raise_to(self, floor: float) -> None:
         """The forces prove mu >= ``floor``."""
@@ -440,9 +471,11 @@ class TireIdentifier:
             friction = self._friction_sample(state)
             unbent = self._on_linear_part(state)
             self.spoilt_share += self.matched.alpha * ((0.0 if unbent else 1.0) - self.spoilt_share)
+            held = self._hand_wheel_held(state)
             if trusted and state.vx >= cfg.min_speed and self.warm >= WARM_UP_STEPS:
                 c_taught = unbent and self._teach_stiffness(state, z, matched, instrument)
-                mu_taught = self._teach_friction(*friction)
+                mu_taught = self._teach_friction(*friction) \
+                    or (held and self._friction_from_slip_difference(state, z, matched))
         else:
             self.matched.reset()
             self.instrument_rdot.reset()
@@ -453,7 +486,7 @@ class TireIdentifier:
         if forces:
             self.utilisation.append(axle_utilisation(state))
             self.proven.append(sum(self.utilisation) / len(self.utilisation))
-            if self._at_limit(state) and slips_unknown(state):
+            if held and self._at_limit(state) and slips_unknown(state):
                 ceiling = max(self.utilisation[-1] / cfg.ceiling_fraction, cfg.mu_bounds[0])
                 for axle in (self.front, self.rear):
                     if axle.mu > ceiling:
@@ -470,22 +503,28 @@ class TireIdentifier:
         self.last = self._estimate(state.step, c_taught or mu_taught, mu_taught, floored)
         return self.last
 
-    def _at_limit(self, state: StateEstimate) -> bool:
-        """The car is at its limit (needs no v_y): with the hand wheel held for
-        ``limit_steady_s``, the linear car asks for at least ``limit_shortfall`` times the
-        measured lateral acceleration, a_y,lin = v_x^2 delta / (L + K v_x^2) with the
-        understeer gradient K of the current C (eq. 1-4 in steady state)."""
-        cfg, v = self.cfg, self.v
+    def _hand_wheel_held(self, state: StateEstimate) -> bool:
+        """The hand wheel has been held still (below STEADY_STEER_RATE) for
+        ``limit_steady_s``: the car is quasi-steady and the filters' lags do not matter."""
+        cfg = self.cfg
         still = self.last_steer is not None \
             and abs(state.steer_angle - self.last_steer) \
-            < STEADY_STEER_RATE / v.steering_ratio * cfg.period
+            < STEADY_STEER_RATE / self.v.steering_ratio * cfg.period
         self.last_steer = state.steer_angle
         if not still:
             self.held_since = None
             return False
         if self.held_since is None:
             self.held_since = state.time
-        if state.time - self.held_since < cfg.limit_steady_s - 1e-9 or state.vx < cfg.min_speed:
+        return state.time - self.held_since >= cfg.limit_steady_s - 1e-9
+
+    def _at_limit(self, state: StateEstimate) -> bool:
+        """The car is at its limit (needs no v_y): with the hand wheel held (checked by the
+        caller), the linear car asks for at least ``limit_shortfall`` times the
+        measured lateral acceleration, a_y,lin = v_x^2 delta / (L + K v_x^2) with the
+        understeer gradient K of the current C (eq. 1-4 in steady state)."""
+        cfg, v = self.cfg, self.v
+        if state.vx < cfg.min_speed:
             return False
         gradient = understeer_gradient(v, *self.stiffness.c)
         linear_ay = state.vx * steady_yaw_rate(v, state.steer_angle, state.vx, gradient)
@@ -523,14 +562,67 @@ class TireIdentifier:
                           for fy, top in zip((fy_f, fy_r), tops, strict=True))
         if utilisation > self.cfg.linear_utilisation or self.spoilt_share > self.cfg.bent_share:
             return False
-        noise = self.cfg.slip_noise + self.steer_std ** 2 \
-            + (self.v.wheelbase * self.level_std / state.vx) ** 2
+        noise = self._slip_noise(state.vx)
         slips = tuple(brush_tire.weighted_slip(f, top) for f, top in zip((fy_f, fy_r), tops, strict=True))
         instrument_slips = tuple(brush_tire.weighted_slip(f, top)
                                  for f, top in zip(instrument, tops, strict=True))
         significant = any(abs(f) >= floor
                           for f, floor in zip(instrument, self.straight_force, strict=True))
         return self.stiffness.update(z, slips, instrument_slips, noise, offset_only=not significant)
+
+    def _slip_noise(self, vx: float) -> float:
+        """Variance of lag(delta - L r / v_x) about (I2): the model's, the steering's
+        quantisation and the gyro's noise after the regression filter."""
+        return self.cfg.slip_noise + self.steer_std ** 2 + (self.v.wheelbase * self.level_std / vx) ** 2
+
+    def _friction_from_slip_difference(self, state: StateEstimate, z: float,
+                                       matched: tuple) -> bool:
+        """(I3): mu from the slip-angle difference, which needs no v_y (module docstring).
+        With both axles below ``linear_utilisation`` of the current mu (the caller checks
+        that the hand wheel is held), a shortfall of z from (I3) beyond
+        ``noise_significance`` sigma that a lower road mu explains is a measurement of mu:
+        the highest mu in [floor, mu) that closes (I3), with the variance the slope of (I3)
+        in mu gives it. Only ever lowers mu; True if it did."""
+        cfg, st = self.cfg, self.stiffness
+        fy_f, fy_r, fzf, fzr, fxf, fxr = matched
+        loads = ((fy_f, fzf, fxf), (fy_r, fzr, fxr))
+        mu = self._fused_mu()[0]
+        if any(math.hypot(fy, fx) > cfg.linear_utilisation * mu * fz for fy, fz, fx in loads):
+            return False
+
+        def regressor(m: float) -> np.ndarray:
+            s_f, s_r = (brush_tire.weighted_slip(fy, brush_tire.available_lateral(m, fz, fx))
+                        for fy, fz, fx in loads)
+            return np.array([s_f / st.prior[0], -s_r / st.prior[1], 1.0])
+
+        def shortfall(m: float) -> float:
+            return z - float(regressor(m) @ st.theta)
+
+        h = regressor(mu)
+        variance = self._slip_noise(state.vx) + float(h @ st.p @ h)
+        sign = math.copysign(1.0, shortfall(mu))
+        if abs(shortfall(mu)) <= cfg.noise_significance * math.sqrt(variance):
+            return False
+        # the highest mu that closes (I3): a scan down to where an axle would slide, bisected
+        floor = cfg.floor_fraction * max(self.proven) if self.proven else 0.0
+        lowest = max(floor, cfg.mu_bounds[0],
+                     *(math.hypot(fy, fx) / fz * (1.0 + 1e-6) for fy, fz, fx in loads))
+        grid = np.linspace(mu, lowest, SLIP_DIFFERENCE_GRID) if lowest < mu else np.array([mu])
+        crossing = next((i for i in range(1, grid.size)
+                         if math.copysign(1.0, shortfall(float(grid[i]))) != sign), None)
+        if crossing is None:
+            return False
+        high, low = float(grid[crossing - 1]), float(grid[crossing])
+        for _ in range(SLIP_DIFFERENCE_BISECTIONS):
+            middle = 0.5 * (high + low)
+            high, low = (middle, low) if math.copysign(1.0, shortfall(middle)) == sign \
+                else (high, middle)
+        measured = 0.5 * (high + low)
+        step = 1e-3 * measured
+        slope = (shortfall(measured - step) - shortfall(measured + step)) / (2.0 * step)
+        for axle in (self.front, self.rear):
+            axle.measure(measured, variance / max(slope * slope, 1e-300))
+        return True
 
     def _on_linear_part(self, state: StateEstimate) -> bool:
         """No axle's state looks bent: |F_y| / (C |tan alpha|) >= linear_ratio wherever

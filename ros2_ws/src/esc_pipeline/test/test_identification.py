@@ -96,3 +96,22 @@ def test_wrong_priors_cost_no_side_slip(scenario, prior):
         run = run_closed_loop(scenario, 'proposed', 'd_class_sedan', esc_vehicle=calibration)
         return np.degrees(np.abs(run.recording.truth['beta']).max())
     assert abs(peak(replace(v, **changes)) - peak(v)) <= 0.5
+
+
+@pytest.mark.parametrize('noise', [None, 1.0, -1.0], ids=['clean', 'offsets+', 'offsets-'])
+def test_a_friction_drop_in_a_held_turn_is_identified_within_half_a_second(noise):
+    """mu_step_turn: from 0.5 s after the front wheels reach the ice to the end, the mu used
+    is within 0.1 of the new road (0.15 with the production sensors). No axle's state reads
+    as bent there (the v_y observer inverts the tire with the old mu): the slip-angle
+    difference (I3) shows it."""
+    from esc_plant_sim.sensors import production_noise
+    run = run_closed_loop('mu_step_turn', 'proposed',
+                          noise=None if noise is None else production_noise(noise))
+    used = run.series(lambda o: o.tires.mu)
+    road = run.recording.truth['mu'][:len(used)]
+    reached = int(np.argmax(road[:, 0] < road[0, 0]))
+    assert reached > 0
+    settled = reached + round(0.5 / 0.02)
+    tolerance = 0.1 if noise is None else 0.15
+    assert np.all(np.abs(used[settled:] - road[settled:, 0]) <= tolerance)
+    assert np.all(used[:reached] >= road[0, 0] - tolerance)    # not lowered on the dry road
