@@ -10,6 +10,11 @@ Activation (parameter ``gate``; the paper does not say how its ESC switches on):
 - ``errors``: hysteresis on |r - r_d|, |beta - beta_d| and axle utilisation (the same
   instant for every variant by construction).
 - ``none``: the MPC's moment as computed, every step (the paper's formulation).
+No gate starts an intervention while the hand-wheel angle is held (VehicleState
+``sensor_faults``: the estimator holds a faulty steering angle for up to a second): in a
+turn-in a held angle reads as oversteer, and the ESC would brake against the driver (the
+fault table's steering spike before the ESC acts: 2740 N m against the fault-free run's
+moment). An intervention already running continues on the held value.
 
 The hydraulics' limit (``rate_limited``): from one period to the next |M_z| grows by at
 most what the calibration's build rate adds on a front wheel, brake_build_rate t_s K_B,f
@@ -42,7 +47,15 @@ import math
 import numpy as np
 
 from esc_common.config import spec
-from esc_common.signals import Mode, Saturation, StateEstimate, StateStatus, TireEstimate, YawMoment
+from esc_common.signals import (
+    BIT,
+    Mode,
+    Saturation,
+    StateEstimate,
+    StateStatus,
+    TireEstimate,
+    YawMoment,
+)
 from esc_common.vehicle import VehicleParams
 from esc_supervisor import desired_states as ds
 from esc_supervisor import mpc
@@ -50,6 +63,9 @@ from esc_supervisor.reference_model import ReferenceModel
 from esc_supervisor.step_maths import Plan, finite, horizon_qp, plan
 
 VARIANTS = ('proposed', 'conventional', 'lag_only', 'betad_only', 'rule_based', 'off')
+
+#: VehicleState.sensor_faults bit of the hand-wheel angle (held while faulty)
+STEERING_HELD = BIT['steering_wheel_angle']
 
 
 @dataclass(frozen=True)
@@ -195,11 +211,15 @@ class Supervisor:
         else:
             asked = self._controller_moment(s, t, p)
             self._gate(abs(asked))
+        held = not was_active and self.active and bool(s.sensor_faults & STEERING_HELD)
+        if held:
+            self.active = False
         if self.active:
             mz, mode, saturation, reason = self._intervention(s, r_now, p.case, p.clamped,
                                                               asked)
         else:
-            mz, mode, saturation, reason = 0.0, Mode.INACTIVE, Saturation.NONE, ''
+            mz, mode, saturation, reason = 0.0, Mode.INACTIVE, Saturation.NONE, \
+                'hand-wheel angle held: no intervention starts' if held else ''
         if cfg.rate_limited and was_active:
             # (the step that activates asks what the MPC computed: the hydraulics start from
             # the driver's pressure with their own build rate and lag)

@@ -9,7 +9,7 @@ import pytest
 
 from esc_common import brush_tire
 from esc_common.config import load_config
-from esc_common.signals import Mode, Saturation, StateEstimate, StateStatus, TireEstimate
+from esc_common.signals import BIT, Mode, Saturation, StateEstimate, StateStatus, TireEstimate
 from esc_common.vehicle import load_vehicle
 from esc_supervisor import desired_states as ds
 from esc_supervisor.supervisor import Supervisor, SupervisorConfig, moment_capacity, moment_step
@@ -138,6 +138,19 @@ def test_output_gate_acts_on_what_the_controller_asks():
         assert sup.active, k
         sup.step(state(), TIRES)
     assert not sup.active
+
+
+@pytest.mark.parametrize('gate', ['output', 'errors', 'none'])
+def test_no_intervention_starts_on_a_held_hand_wheel_angle(gate):
+    """A held (faulty) steering angle in a turn-in reads as oversteer: no gate starts on
+    it, an intervention already running goes on."""
+    held = BIT['steering_wheel_angle']
+    sup = Supervisor(VEHICLE, config(gate=gate))
+    out = sup.step(state(yaw_rate=0.5, sensor_faults=held), TIRES)
+    assert out.mz == 0.0 and out.mode == Mode.INACTIVE and not sup.active
+    assert 'hand-wheel angle held' in out.reason
+    assert sup.step(state(yaw_rate=0.5, sensor_faults=BIT['ax']), TIRES).mz != 0.0
+    assert sup.step(state(yaw_rate=0.5, sensor_faults=held), TIRES).mz != 0.0 and sup.active
 
 
 def test_no_gate_is_the_mpc_as_computed():
