@@ -16,8 +16,9 @@ estimator:
     linear_utilisation: 0.5
     saturated_utilisation: 0.85
     min_speed: 2.0
-    offset_time_constant_s: 0.5   # gyro offset against the free axle's wheel yaw rate, a_y and
-                                  # steering offsets, in straight driving (sensor_offsets.py)
+    offset_time_constant_s: 0.5   # gyro offset against the free axle's wheel yaw rate, a_y, a_x
+                                  # (against the free wheels' R w') and steering offsets, in
+                                  # straight driving (sensor_offsets.py)
     offset_settle_s: 0.2
     convergence_s: 0.5            # s of trusted observer before OK: lateral_gain x 0.5 s = 2.5 time
                                   # constants, a 10 deg start error decays below 1 deg

@@ -1,5 +1,5 @@
-"""Zero-point offsets of the gyro, the lateral accelerometer and the steering-wheel angle
-sensor, learnt while driving as production ESCs learn them.
+"""Zero-point offsets of the gyro, the accelerometers and the steering-wheel angle sensor,
+learnt while driving as production ESCs learn them.
 
 Learning happens in straight driving only, where the references are exact: the wheel
 speeds of a free-rolling axle give a yaw rate of their own, r_wheels = (v_right - v_left) /
@@ -10,9 +10,12 @@ slip), without the gyro's offset; the car drives straight while |r_wheels| stays
 learnt from once the car has driven straight for ``settle_s`` before and after it (the
 learning runs ``settle_s`` late, so neither a turn-in nor a turn-out is taken for
 straight). Then r_gyro - r_wheels is the gyro's offset, a_y reads its offset, and the
-road-wheel angle its offset plus L r / v_x (eq. 5-6 at a near-zero slip difference). In
-cornering the wheel reference is not exact (lateral slip, load-dependent rolling radii):
-nothing is learnt there.
+road-wheel angle its offset plus L r / v_x (eq. 5-6 at a near-zero slip difference). a_x
+less the free-rolling wheels' acceleration R w' (wheels without brake pressure or drive
+torque roll without slip) is a_x's offset plus g sin(grade): together what v_x's a_x
+integration must not integrate while every wheel brakes (a grade is a constant of the road
+to the integration, as the offset is of the sensor). In cornering the wheel reference is
+not exact (lateral slip, load-dependent rolling radii): nothing is learnt there.
 
 Each offset is a first-order low-pass of its target with time constant ``time_constant``,
 starting from 0 and bounded by twice the calibration's largest offset of that sensor (a
@@ -36,6 +39,7 @@ LEARNING_STEER = 0.01    # rad, |road-wheel angle - offset| of straight driving
 class Offsets:
     yaw_rate: float = 0.0          # rad/s
     ay: float = 0.0                # m/s^2
+    ax: float = 0.0                # m/s^2 (with the grade's g sin(theta))
     steer_angle: float = 0.0       # rad, road wheel
 
 
@@ -53,9 +57,11 @@ class OffsetLearner:
         self.min_speed = min_speed
         self.straight_yaw_rate = straight_yaw_rate
         noise = vehicle.sensor_noise
-        self.bounds = Offsets(OFFSET_MARGIN * noise.yaw_rate_offset,
-                              OFFSET_MARGIN * noise.acceleration_offset,
-                              OFFSET_MARGIN * noise.steering_offset / vehicle.steering_ratio)
+        self.bounds = Offsets(yaw_rate=OFFSET_MARGIN * noise.yaw_rate_offset,
+                              ay=OFFSET_MARGIN * noise.acceleration_offset,
+                              ax=OFFSET_MARGIN * noise.acceleration_offset,
+                              steer_angle=OFFSET_MARGIN * noise.steering_offset
+                              / vehicle.steering_ratio)
         self.offsets = Offsets()
 
     def _learn(self, name: str, target: float) -> None:
@@ -65,9 +71,11 @@ class OffsetLearner:
         setattr(self.offsets, name, min(max(value, -bound), bound))
 
     def update(self, yaw_rate: float, wheel_yaw_rate: float | None, ay: float, steer_angle: float,
-               vx: float | None, believed: dict[str, bool]) -> Offsets:
-        """One step with the raw (believed) gyro, a_y and road-wheel angle; ``believed``
-        names the channels the monitor did not flag. Returns the offsets to subtract."""
+               vx: float | None, believed: dict[str, bool], ax: float = 0.0,
+               free_wheel_acceleration: float | None = None) -> Offsets:
+        """One step with the raw (believed) gyro, a_y, road-wheel angle and a_x and the
+        free-rolling wheels' mean R w' (None: no wheel rolls free); ``believed`` names the
+        channels the monitor did not flag. Returns the offsets to subtract."""
         off = self.offsets
         straight = wheel_yaw_rate is not None and vx is not None and vx >= self.min_speed \
             and abs(wheel_yaw_rate) < self.straight_yaw_rate and abs(ay - off.ay) < LEARNING_AY \
@@ -80,6 +88,8 @@ class OffsetLearner:
                 targets['ay'] = ay
             if believed['steering_wheel_angle']:
                 targets['steer_angle'] = steer_angle - self.v.wheelbase * wheel_yaw_rate / vx
+            if believed.get('ax', False) and free_wheel_acceleration is not None:
+                targets['ax'] = ax - free_wheel_acceleration
         self.window.append((straight, targets))
         self.straight_run = self.straight_run + 1 if straight else 0
         if self.straight_run >= self.window.maxlen:       # the whole window is straight

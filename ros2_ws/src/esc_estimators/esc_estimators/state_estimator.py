@@ -21,12 +21,13 @@ From the production sensors it estimates, every 20 ms:
 - F_z,i with longitudinal and lateral (roll-stiffness distribution) load transfer.
 - kappa_i, alpha_i from the wheel-centre velocities (eq. 17).
 
-Sensor offsets (gyro, a_y, steering angle) are learnt while driving and subtracted
-(sensor_offsets.py). Every sample first passes the sensor monitor (sensor_monitor.py): the estimator works on
-the believed sample, in which faulty channels are substituted or held; with no usable
-substitute the state is INVALID (the ESC is passive) until the channel is plausible
-again (v_x follows the wheels meanwhile; v_y restarts). The states are bounded: a v_x
-outside [-1 m/s, top wheel speed] or a v_y beyond
+Sensor offsets (gyro, a_y, a_x with the grade, steering angle) are learnt while driving and
+subtracted (sensor_offsets.py; a_x against the free-rolling wheels' R w' through the same
+filter as a_x, so that neither leads). Every sample first passes the sensor monitor
+(sensor_monitor.py): the estimator works on the believed sample, in which faulty channels
+are substituted or held; with no usable substitute the state is INVALID (the ESC is
+passive) until the channel is plausible again (v_x follows the wheels meanwhile; v_y
+restarts). The states are bounded: a v_x outside [-1 m/s, top wheel speed] or a v_y beyond
 45 deg of side slip (or non-finite) is re-initialised from the wheels and the tire model.
 
 While a_y is being dequalified (flagged, its samples passing every check for
@@ -110,8 +111,8 @@ class EstimatorConfig(MonitorConfig):
     convergence_slip: float = spec('a step counts towards convergence only while the tire-model '
                                    'observer and the estimate agree on the side slip within '
                                    'this, rad', 0.0, 0.5)
-    offset_time_constant_s: float = spec('time constant of the gyro, a_y and steering offset '
-                                         'learning, s (0: not learnt)', 0.0, 1000.0)
+    offset_time_constant_s: float = spec('time constant of the gyro, a_y, a_x and steering '
+                                         'offset learning, s (0: not learnt)', 0.0, 1000.0)
     offset_settle_s: float = spec('straight driving before offsets are learnt, s', 0.0, 10.0)
 
 
@@ -134,6 +135,8 @@ class VehicleStateEstimator:
         self._wheel_previous = np.zeros(4)      # the four wheels' FilteredDerivative, as arrays
         self._wheel_acc = np.zeros(4)
         self._wheel_started = False
+        self._ax_matched = 0.0                  # a_x through the wheels' derivative filter
+        self._ax_previous = 0.0
         self._beta_rate = FilteredDerivative(config.period, config.derivative_cutoff_hz)
         self.monitor = SensorMonitor(vehicle, config)
         # a start counts as straight ahead while a_y and r read no more than the car's
@@ -185,6 +188,8 @@ class VehicleStateEstimator:
         self._beta_rate.reset()
         self._wheel_acc = np.zeros(4)
         self._wheel_started = False
+        self._ax_matched = 0.0                  # a_x through the wheels' derivative filter
+        self._ax_previous = 0.0
 
     # ---- one step -------------------------------------------------------------------
     def update(self, raw: SensorSample, tires: TireEstimate) -> StateEstimate:
@@ -213,22 +218,29 @@ class VehicleStateEstimator:
             notes.append('v_x re-initialised from the wheels (a_x flagged by its cross-check)')
         self._faulty = checked.faulty
 
-        good = {n: not checked.faulty & BIT[n] for n in ('yaw_rate', 'ay', 'steering_wheel_angle')}
-        off = self.offsets.update(s.yaw_rate, self.monitor.wheel_yaw_rate, s.ay,
-                                  s.steering_wheel_angle / v.steering_ratio, self.vx, good)
-        delta = s.steering_wheel_angle / v.steering_ratio - off.steer_angle
-        r = s.yaw_rate - (off.yaw_rate if good['yaw_rate'] else 0.0)   # (a substitute has none)
-        rdot = self._yaw_acc.update(r)
         wheel_speed = np.asarray(s.wheel_speed, dtype=float)
         brake_pressure = np.asarray(s.brake_pressure, dtype=float)
         maths.filtered_derivatives(wheel_speed, self._wheel_previous, self._wheel_acc,
                                    self._wheel_started, dt, self._wheel_alpha)
+        if self._wheel_started:     # (the difference is half a period late: so is this mean)
+            self._ax_matched += self._wheel_alpha * (0.5 * (s.ax + self._ax_previous)
+                                                     - self._ax_matched)
+        self._ax_previous = s.ax
         self._wheel_started = True
         wdot = self._wheel_acc
+        good = {n: not checked.faulty & BIT[n]
+                for n in ('yaw_rate', 'ay', 'steering_wheel_angle', 'ax')}
+        off = self.offsets.update(s.yaw_rate, self.monitor.wheel_yaw_rate, s.ay,
+                                  s.steering_wheel_angle / v.steering_ratio, self.vx, good,
+                                  self._ax_matched,
+                                  self._free_wheel_acceleration(brake_pressure, checked.faulty))
+        delta = s.steering_wheel_angle / v.steering_ratio - off.steer_angle
+        r = s.yaw_rate - (off.yaw_rate if good['yaw_rate'] else 0.0)   # (a substitute has none)
+        rdot = self._yaw_acc.update(r)
         # (a reading, or a substitute standing for one, has the sensor's offset and roll; the
         # tire model's a_y alone is the body's)
         ay = self._body_ay(s.ay, off.ay) if good['ay'] or checked.ay_reading else s.ay
-        ax = s.ax
+        ax = s.ax - (off.ax if good['ax'] else 0.0)
         rw = v.wheel_radius
 
         # longitudinal tire forces from wheel dynamics (brake torque opposes the spin)
@@ -336,6 +348,14 @@ class VehicleStateEstimator:
                                                    + self.cfg.period * (believed - ay))
         elif checked.faulty & BIT['ay']:
             self._dequalified_vy = 0.0
+
+    def _free_wheel_acceleration(self, brake_pressure: np.ndarray, faulty: int) -> float | None:
+        """Mean R w' of the wheels without brake pressure or drive torque (they roll without
+        slip) whose speed and pressure are believed; None if there is none."""
+        free = [self._wheel_acc[i] * self.v.wheel_radius for i in range(4)
+                if brake_pressure[i] < self.cfg.free_wheel_pressure and self.drive_share[i] == 0.0
+                and not faulty & (WHEEL_SPEED_BITS[i] | BIT[f'brake_pressure[{i}]'])]
+        return sum(free) / len(free) if free else None
 
     def _update_speed(self, s: SensorSample, wheel_speed: np.ndarray, brake_pressure: np.ndarray,
                       ax: float, r: float, delta: float, fx: np.ndarray, fz: np.ndarray,

@@ -6,18 +6,32 @@ import pytest
 from esc_common.vehicle import load_vehicle
 from esc_estimators.sensor_offsets import OffsetLearner
 
-GOOD = {'yaw_rate': True, 'ay': True, 'steering_wheel_angle': True}
+GOOD = {'yaw_rate': True, 'ay': True, 'steering_wheel_angle': True, 'ax': True}
 
 
 def learner():
     return OffsetLearner(load_vehicle('d_class_sedan'), 0.02, 0.5, 2.0, 0.01, 0.2)
 
 
-def test_straight_driving_teaches_all_three_offsets():
+def test_straight_driving_teaches_all_four_offsets():
     learn = learner()
-    for _ in range(200):                        # 4 s straight at 20 m/s, wheels say r = 0
-        off = learn.update(0.008, 0.0, 0.09, 0.002, 20.0, GOOD)
-    assert (off.yaw_rate, off.ay, off.steer_angle) == pytest.approx((0.008, 0.09, 0.002), rel=1e-3)
+    for _ in range(200):      # 4 s straight at 20 m/s, wheels say r = 0, braking at 0.3 m/s^2
+        off = learn.update(0.008, 0.0, 0.09, 0.002, 20.0, GOOD, -0.25, -0.3)
+    assert (off.yaw_rate, off.ay, off.steer_angle, off.ax) \
+        == pytest.approx((0.008, 0.09, 0.002, 0.05), rel=1e-3)
+
+
+def test_a_x_is_learnt_only_against_free_rolling_wheels_and_while_believed():
+    learn = learner()
+    for _ in range(200):
+        learn.update(0.0, 0.0, 0.0, 0.0, 20.0, GOOD, 0.1, None)             # every wheel braked
+        learn.update(0.0, 0.0, 0.0, 0.0, 20.0, {**GOOD, 'ax': False}, 0.1, 0.0)
+    assert learn.offsets.ax == 0.0
+    bounded = learner()
+    for _ in range(300):
+        bounded.update(0.0, 0.0, 0.0, 0.0, 20.0, GOOD, 3.0, 0.0)
+    assert bounded.offsets.ax == pytest.approx(2.0 * load_vehicle('d_class_sedan')
+                                               .sensor_noise.acceleration_offset)
 
 
 @pytest.mark.parametrize(('why', 'sample'), [

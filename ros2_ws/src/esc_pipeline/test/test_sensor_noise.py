@@ -40,20 +40,9 @@ def sign_id(sign: float) -> str:
     return 'offsets+' if sign > 0 else 'offsets-'
 
 
-#: measured misses (README, "Sensor noise"): with positive offsets the SUV's v_x ends 2 %
-#: high (the a_x offset while every wheel brakes hard, down to 4 m/s); with negative offsets
-#: the sedan's side-slip estimate has an RMS of 0.52 deg (bound 0.5)
-KNOWN_MISSES = {('paper_high_mu_turn_brake', 'mid_size_suv', 1.0),
-                ('paper_high_mu_turn_brake', 'd_class_sedan', -1.0)}
-
-
 def cases(scenarios, ci):
-    def marks(key):
-        out = [] if key in ci else [pytest.mark.slow]
-        if key in KNOWN_MISSES:
-            out.append(pytest.mark.xfail(strict=True, reason='measured miss (README)'))
-        return out
-    return [pytest.param(s, c, g, id=f'{s}-{c}-{sign_id(g)}', marks=marks((s, c, g)))
+    return [pytest.param(s, c, g, id=f'{s}-{c}-{sign_id(g)}',
+                         marks=[] if (s, c, g) in ci else [pytest.mark.slow])
             for s in scenarios for c in CARS for g in SIGNS]
 
 
