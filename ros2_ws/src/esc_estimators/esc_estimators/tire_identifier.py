@@ -71,8 +71,8 @@ While the state's v_y is not to be believed (its observer converging after a res
 re-initialisation at the limit, where it stays so until the car is back near linear),
 no sample is bent or not for want of slip angles. The car's limit is then recognised
 without v_y: with the hand wheel held (``limit_steady_s``), the linear car asks for
-a_y,lin = v_x^2 delta / (L + K v_x^2) (K from the current C) and the car makes at most
-1 / ``limit_shortfall`` of it; at its limit an axle uses what the road gives, so mu is
+a_y,lin = v_x r_lin (the linear car's, driven by the measured steering) and the car
+makes at most 1 / ``limit_shortfall`` of it; at its limit an axle uses what the road gives, so mu is
 lowered to at most the largest axle utilisation / ``ceiling_fraction`` (the force floor
 still holds: what the forces proved in the last ``floor_memory_s`` wins). (Applied in
 every state it lowers the fault-free high-mu peak |beta| from 3.58 to 3.14 deg, the
@@ -125,7 +125,7 @@ from esc_common.vehicle import VehicleParams
 from esc_common.vehicle_geometry import positions
 from esc_estimators.filters import FilteredDerivative
 from esc_estimators.identifier_maths import friction_sample, iv_rls_step, regression_sample
-from esc_estimators.linear_car import LinearCar, steady_yaw_rate, understeer_gradient
+from esc_estimators.linear_car import LinearCar
 from esc_estimators.sensor_monitor import STEADY_STEER_RATE
 
 #: excitation gain below which a parameter counts as held in a step (fraction of its variance)
@@ -521,13 +521,15 @@ class TireIdentifier:
     def _at_limit(self, state: StateEstimate) -> bool:
         """The car is at its limit (needs no v_y): with the hand wheel held (checked by the
         caller), the linear car asks for at least ``limit_shortfall`` times the
-        measured lateral acceleration, a_y,lin = v_x^2 delta / (L + K v_x^2) with the
-        understeer gradient K of the current C (eq. 1-4 in steady state)."""
-        cfg, v = self.cfg, self.v
+        measured lateral acceleration, a_y,lin = v_x r_lin with the yaw rate of the linear
+        car driven by the measured steering (linear_car.py, the current C, stepped this
+        step by ``_matched``). Its dynamic r, not the steady-state v_x delta / (L + K v_x^2):
+        in a lane change the car's a_y lags the steady value by more than 30 %, and a
+        restarted observer had taken that lag for the limit (mu 1.0 -> 0.18 on a dry road)."""
+        cfg = self.cfg
         if state.vx < cfg.min_speed:
             return False
-        gradient = understeer_gradient(v, *self.stiffness.c)
-        linear_ay = state.vx * steady_yaw_rate(v, state.steer_angle, state.vx, gradient)
+        linear_ay = state.vx * float(self.linear_car.state[1])
         return linear_ay * state.ay > 0.0 and abs(linear_ay) >= cfg.limit_shortfall * abs(state.ay)
 
     def _matched(self, state: StateEstimate, lag: float) -> tuple[float, tuple, tuple]:
