@@ -5,7 +5,10 @@ friction ellipse, inverse.
 Sign convention (ISO 8855): positive slip angle gives positive (leftward) lateral force,
 negative slip ratio (braking) gives negative longitudinal force. The scalar functions are
 compiled (numba: the hot path of every ESC block, and callable from the supervisor's
-compiled maths); ``*_array`` versions take arrays.
+compiled maths); ``*_array`` versions take arrays. Squares and cubes are products, not
+``**``: numba multiplies where CPython calls pow(), and the two differ in the last bit for
+a quarter of all cubes, which the MPC's 10^8 weights made a 1.5e-5 difference of M_z
+between the compiled and the pure-Python cores (``test_pipeline_golden``).
 
 The normalised force magnitude of eq. 15 factorises as
     F(f) = mu F_z (1 - (1 - f / (3 mu F_z))^3)   for f < 3 mu F_z,  mu F_z beyond,
@@ -30,7 +33,8 @@ def force_magnitude(f: float, mu_fz: float) -> float:
     u = f / (3.0 * mu_fz)
     if u >= 1.0:
         return mu_fz
-    return mu_fz * (1.0 - (1.0 - u) ** 3)
+    rest = 1.0 - u
+    return mu_fz * (1.0 - rest * rest * rest)
 
 
 @njit
@@ -85,7 +89,8 @@ def linearize(alpha0: float, c_alpha: float, mu: float, fz: float) -> Linearizat
     mu_fz = mu * fz
     u = c_alpha * abs(t) / (3.0 * mu_fz) if mu_fz > 0.0 else 1.0
     force = lateral_force(alpha0, c_alpha, mu, fz)
-    slope = c_alpha * (1.0 - u) ** 2 * (1.0 + t * t) if u < 1.0 else 0.0
+    rest = 1.0 - u
+    slope = c_alpha * (rest * rest) * (1.0 + t * t) if u < 1.0 else 0.0
     return Linearization(slope, force - slope * alpha0, force)
 
 
@@ -122,7 +127,8 @@ def linear_slip_ratio(fx: float, c_x: float, fz: float, fz_static: float) -> flo
 @njit
 def available_lateral(mu: float, fz: float, fx: float) -> float:
     """Friction ellipse: lateral force left when F_x is used, sqrt((mu F_z)^2 - F_x^2)."""
-    rest = (mu * fz) ** 2 - fx * fx
+    top = mu * fz
+    rest = top * top - fx * fx
     return math.sqrt(rest) if rest > 0.0 else 0.0
 
 

@@ -20,8 +20,14 @@ not exact (lateral slip, load-dependent rolling radii): nothing is learnt there.
 Each offset is a first-order low-pass of its target with time constant ``time_constant``,
 starting from 0 and bounded by twice the calibration's largest offset of that sensor (a
 larger one is a sensor fault, the monitor's business). Nothing is learnt from a channel the
-monitor flags. The corrected signals are what the estimator, and through the state every
-block downstream, works with.
+monitor flags, nor from a sample whose window (``settle_s`` before and after) holds one
+that could not teach that offset (a flagged channel; for a_x, a braked or driven wheel
+among the free ones). The corrected signals are what the estimator, and through the state
+every block downstream, works with: the v_x integration, and the load transfer too (right
+for a sensor offset; on a grade the specific force, not the kinematic a_x, moves the
+load, off by m h g sin(grade) / L, about 30 N per axle on a 2 % grade). The bound of twice
+the calibration's offset also bounds the grade a_x learns: about 2 % (a_x offset 0.1
+m/s^2); beyond it v_x's integration is corrected only in part.
 """
 from collections import deque
 from dataclasses import dataclass
@@ -88,11 +94,14 @@ class OffsetLearner:
                 targets['ay'] = ay
             if believed['steering_wheel_angle']:
                 targets['steer_angle'] = steer_angle - self.v.wheelbase * wheel_yaw_rate / vx
-            if believed.get('ax', False) and free_wheel_acceleration is not None:
+            if believed['ax'] and free_wheel_acceleration is not None:
                 targets['ax'] = ax - free_wheel_acceleration
         self.window.append((straight, targets))
         self.straight_run = self.straight_run + 1 if straight else 0
         if self.straight_run >= self.window.maxlen:       # the whole window is straight
             for name, target in self.window[len(self.window) // 2][1].items():
-                self._learn(name, target)
+                # and the channel believed (a_x: wheels free) over all of it: the filtered
+                # a_x and wheel derivatives still carry a brake release or a substitute
+                if all(name in sample for _, sample in self.window):
+                    self._learn(name, target)
         return off

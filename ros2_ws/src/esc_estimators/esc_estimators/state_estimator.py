@@ -22,12 +22,13 @@ From the production sensors it estimates, every 20 ms:
 - kappa_i, alpha_i from the wheel-centre velocities (eq. 17).
 
 Sensor offsets (gyro, a_y, a_x with the grade, steering angle) are learnt while driving and
-subtracted (sensor_offsets.py; a_x against the free-rolling wheels' R w' through the same
-filter as a_x, so that neither leads). Every sample first passes the sensor monitor
-(sensor_monitor.py): the estimator works on the believed sample, in which faulty channels
-are substituted or held; with no usable substitute the state is INVALID (the ESC is
-passive) until the channel is plausible again (v_x follows the wheels meanwhile; v_y
-restarts). The states are bounded: a v_x outside [-1 m/s, top wheel speed] or a v_y beyond
+subtracted (sensor_offsets.py; a_x against the R w' of wheels rolling free for
+FREE_SETTLE_S, a_x passed through the wheels' derivative filter, so that neither leads).
+Every sample first passes the sensor monitor (sensor_monitor.py): the estimator works on
+the believed sample, in which faulty channels are substituted or held; with no usable
+substitute the state is INVALID (the ESC is passive) until the channel is plausible again
+(v_x follows the wheels meanwhile; v_y restarts). The states are bounded: a v_x outside
+[-1 m/s, top wheel speed] or a v_y beyond
 45 deg of side slip (or non-finite) is re-initialised from the wheels and the tire model.
 
 While a_y is being dequalified (flagged, its samples passing every check for
@@ -77,6 +78,11 @@ STRAIGHT_AY, STRAIGHT_YAW_RATE = 0.3, 0.01   # m/s^2, rad/s: driving straight, v
 NOISE_SIGMAS = 3.0        # a sensor reading within offset + 3 sigma of zero may be zero
 LATERAL_INPUTS = BIT['ay'] | BIT['yaw_rate']   # a new fault of these re-initialises v_y
 WHEEL_SPEED_BITS = tuple(BIT[f'wheel_speed[{i}]'] for i in range(4))
+#: a wheel's speed and pressure: what makes it a free-rolling reference
+FREE_WHEEL_BITS = tuple(BIT[f'wheel_speed[{i}]'] | BIT[f'brake_pressure[{i}]'] for i in range(4))
+#: s a wheel must have rolled free before its filtered R w' is an a_x reference (four time
+#: constants of the 3 Hz derivative filter: a released wheel spins up from its slip)
+FREE_SETTLE_S = 0.2
 #: what the wheel forces F_x,i come from (the monitor's wheel-force a_x needs them believed)
 FORCE_INPUTS = BIT['engine_torque'] | sum(
     BIT[f'{name}[{i}]'] for name in ('wheel_speed', 'brake_pressure') for i in range(4))
@@ -137,6 +143,7 @@ class VehicleStateEstimator:
         self._wheel_started = False
         self._ax_matched = 0.0                  # a_x through the wheels' derivative filter
         self._ax_previous = 0.0
+        self._free_steps = [0, 0, 0, 0]         # steps each wheel has rolled free
         self._beta_rate = FilteredDerivative(config.period, config.derivative_cutoff_hz)
         self.monitor = SensorMonitor(vehicle, config)
         # a start counts as straight ahead while a_y and r read no more than the car's
@@ -190,6 +197,7 @@ class VehicleStateEstimator:
         self._wheel_started = False
         self._ax_matched = 0.0                  # a_x through the wheels' derivative filter
         self._ax_previous = 0.0
+        self._free_steps = [0, 0, 0, 0]         # steps each wheel has rolled free
 
     # ---- one step -------------------------------------------------------------------
     def update(self, raw: SensorSample, tires: TireEstimate) -> StateEstimate:
@@ -350,11 +358,16 @@ class VehicleStateEstimator:
             self._dequalified_vy = 0.0
 
     def _free_wheel_acceleration(self, brake_pressure: np.ndarray, faulty: int) -> float | None:
-        """Mean R w' of the wheels without brake pressure or drive torque (they roll without
-        slip) whose speed and pressure are believed; None if there is none."""
-        free = [self._wheel_acc[i] * self.v.wheel_radius for i in range(4)
-                if brake_pressure[i] < self.cfg.free_wheel_pressure and self.drive_share[i] == 0.0
-                and not faulty & (WHEEL_SPEED_BITS[i] | BIT[f'brake_pressure[{i}]'])]
+        """Mean R w' of the wheels that have rolled free (no brake pressure, no drive
+        torque, speed and pressure believed) for FREE_SETTLE_S; None if there is none."""
+        settled = round(FREE_SETTLE_S / self.cfg.period)
+        free = []
+        for i in range(4):
+            rolling = brake_pressure[i] < self.cfg.free_wheel_pressure \
+                and self.drive_share[i] == 0.0 and not faulty & FREE_WHEEL_BITS[i]
+            self._free_steps[i] = self._free_steps[i] + 1 if rolling else 0
+            if self._free_steps[i] > settled:
+                free.append(self._wheel_acc[i] * self.v.wheel_radius)
         return sum(free) / len(free) if free else None
 
     def _update_speed(self, s: SensorSample, wheel_speed: np.ndarray, brake_pressure: np.ndarray,

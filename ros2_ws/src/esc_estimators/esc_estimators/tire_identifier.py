@@ -246,7 +246,8 @@ class StiffnessIdentifier:
 
 
 class FrictionIdentifier:
-    """One-parameter RLS on mu / mu_prior of one axle from bent or sliding samples."""
+    """One-parameter RLS on mu / mu_prior of one axle from bent or sliding samples
+    (``update``), and direct measurements of mu from (I3) (``measure``)."""
 
     def __init__(self, mu_prior: float, cfg: IdentifierConfig) -> None:
         self.cfg = cfg
@@ -279,16 +280,18 @@ class FrictionIdentifier:
         self.theta = min(max(self.theta, lo / self.scale), hi / self.scale)
         return True
 
-    def measure(self, mu: float, variance: float) -> None:
+    def measure(self, mu: float, variance: float) -> bool:
         """A measurement of mu (absolute) with its variance, from (I3): a Kalman step that
-        only lowers mu (module docstring)."""
+        only lowers mu (module docstring); True if it did."""
+        if mu >= self.mu:
+            return False
         self.var = min(self.var + self.cfg.process_noise, self.cfg.initial_covariance)
-        scaled_variance = variance / self.scale ** 2
-        gain = self.var / (self.var + scaled_variance)
-        self.theta = min(self.theta, self.theta + gain * (mu / self.scale - self.theta))
+        gain = self.var / (self.var + variance / self.scale ** 2)
+        self.theta += gain * (mu / self.scale - self.theta)
         self.var *= 1.0 - gain
         lo, hi = self.cfg.mu_bounds
         self.theta = min(max(self.theta, lo / self.scale), hi / self.scale)
+        return True
 
     def raise_to(self, floor: float) -> None:
         """The forces prove mu >= ``floor``."""
@@ -456,7 +459,7 @@ class TireIdentifier:
             state.fy_front + state.fy_rear + fxf + fxr + state.yaw_rate + state.steer_angle
             + state.ay)
         forces = forces_trusted(state) and finite and state.vx > 0.0
-        c_taught = mu_taught = False
+        c_taught = mu_taught = held = False
         self.stiffness.taught[:] = False
         if forces:
             if not self.matched.started:        # (re)start: no lag history to keep
@@ -473,9 +476,13 @@ class TireIdentifier:
             self.spoilt_share += self.matched.alpha * ((0.0 if unbent else 1.0) - self.spoilt_share)
             held = self._hand_wheel_held(state)
             if trusted and state.vx >= cfg.min_speed and self.warm >= WARM_UP_STEPS:
-                c_taught = unbent and self._teach_stiffness(state, z, matched, instrument)
-                mu_taught = self._teach_friction(*friction) \
-                    or (held and self._friction_from_slip_difference(state, z, matched))
+                mu_taught = self._teach_friction(*friction)
+                # (I3) first: a shortfall a lower mu explains is no C sample
+                slip_taught = not mu_taught and held \
+                    and self._friction_from_slip_difference(state, z, matched)
+                c_taught = unbent and not slip_taught \
+                    and self._teach_stiffness(state, z, matched, instrument)
+                mu_taught = mu_taught or slip_taught
         else:
             self.matched.reset()
             self.instrument_rdot.reset()
@@ -505,7 +512,8 @@ class TireIdentifier:
 
     def _hand_wheel_held(self, state: StateEstimate) -> bool:
         """The hand wheel has been held still (below STEADY_STEER_RATE) for
-        ``limit_steady_s``: the car is quasi-steady and the filters' lags do not matter."""
+        ``limit_steady_s``: the car is quasi-steady and the filters' lags do not matter.
+        Tracks the hand wheel: call it once per step with trusted forces."""
         cfg = self.cfg
         still = self.last_steer is not None \
             and abs(state.steer_angle - self.last_steer) \
@@ -580,16 +588,19 @@ class TireIdentifier:
     def _friction_from_slip_difference(self, state: StateEstimate, z: float,
                                        matched: tuple) -> bool:
         """(I3): mu from the slip-angle difference, which needs no v_y (module docstring).
-        With both axles below ``linear_utilisation`` of the current mu (the caller checks
-        that the hand wheel is held), a shortfall of z from (I3) beyond
-        ``noise_significance`` sigma that a lower road mu explains is a measurement of mu:
-        the highest mu in [floor, mu) that closes (I3), with the variance the slope of (I3)
-        in mu gives it. Only ever lowers mu; True if it did."""
+        With both axles below ``linear_utilisation`` of the current mu (|F_y| / mu_y F_z, as
+        for a C sample; the caller checks that the hand wheel is held), a shortfall of z
+        from (I3) beyond ``noise_significance`` sigma that a lower road mu explains is a
+        measurement of mu: the highest mu in [floor, mu) that closes (I3), with the variance
+        the slope of (I3) in mu gives it, split over the two axles (one road under both:
+        their fusion then holds one measurement's information). True if mu was lowered."""
         cfg, st = self.cfg, self.stiffness
         fy_f, fy_r, fzf, fzr, fxf, fxr = matched
         loads = ((fy_f, fzf, fxf), (fy_r, fzr, fxr))
         mu = self._fused_mu()[0]
-        if any(math.hypot(fy, fx) > cfg.linear_utilisation * mu * fz for fy, fz, fx in loads):
+        tops = [brush_tire.available_lateral(mu, fz, fx) for _, fz, fx in loads]
+        if any(top <= 0.0 or abs(fy) > cfg.linear_utilisation * top
+               for (fy, _, _), top in zip(loads, tops, strict=True)):
             return False
 
         def regressor(m: float) -> np.ndarray:
@@ -602,14 +613,17 @@ class TireIdentifier:
 
         h = regressor(mu)
         variance = self._slip_noise(state.vx) + float(h @ st.p @ h)
-        sign = math.copysign(1.0, shortfall(mu))
-        if abs(shortfall(mu)) <= cfg.noise_significance * math.sqrt(variance):
+        now = shortfall(mu)
+        if abs(now) <= cfg.noise_significance * math.sqrt(variance):
             return False
         # the highest mu that closes (I3): a scan down to where an axle would slide, bisected
         floor = cfg.floor_fraction * max(self.proven) if self.proven else 0.0
         lowest = max(floor, cfg.mu_bounds[0],
                      *(math.hypot(fy, fx) / fz * (1.0 + 1e-6) for fy, fz, fx in loads))
-        grid = np.linspace(mu, lowest, SLIP_DIFFERENCE_GRID) if lowest < mu else np.array([mu])
+        if lowest >= mu:
+            return False
+        sign = math.copysign(1.0, now)
+        grid = np.linspace(mu, lowest, SLIP_DIFFERENCE_GRID)
         crossing = next((i for i in range(1, grid.size)
                          if math.copysign(1.0, shortfall(float(grid[i]))) != sign), None)
         if crossing is None:
@@ -620,11 +634,11 @@ class TireIdentifier:
             high, low = (middle, low) if math.copysign(1.0, shortfall(middle)) == sign \
                 else (high, middle)
         measured = 0.5 * (high + low)
-        step = 1e-3 * measured
-        slope = (shortfall(measured - step) - shortfall(measured + step)) / (2.0 * step)
-        for axle in (self.front, self.rear):
-            axle.measure(measured, variance / max(slope * slope, 1e-300))
-        return True
+        step = 1e-3 * measured          # (above the root: below it an axle may slide)
+        slope = (shortfall(measured) - shortfall(measured + step)) / step
+        each = 2.0 * variance / max(slope * slope, 1e-300)
+        lowered = [axle.measure(measured, each) for axle in (self.front, self.rear)]
+        return any(lowered)
 
     def _on_linear_part(self, state: StateEstimate) -> bool:
         """No axle's state looks bent: |F_y| / (C |tan alpha|) >= linear_ratio wherever

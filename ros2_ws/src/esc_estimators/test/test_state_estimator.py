@@ -99,3 +99,22 @@ def test_a_dropped_lateral_acceleration_costs_v_y_nothing_once_believed_again():
     assert not faulty[124].sensor_faults and end - 125 == round(CFG.dequalification_s / CFG.period) + 1
     after = range(end, end + 15)
     assert max(abs(math.degrees(faulty[k].beta - clean[k].beta)) for k in after) < 0.01
+
+
+def test_the_a_x_offset_is_learnt_against_free_rolling_wheels_only():
+    """The first second of the lane change is straight driving: an a_x offset of +0.1 m/s^2
+    is learnt against the free (rear, undriven, unbraked) wheels' R w', and nothing is
+    learnt while every wheel has brake pressure (their slip makes R w' no reference)."""
+    learnt = {}
+    for pressure in (0.0, 5.0e5):
+        est, ident = VehicleStateEstimator(VEHICLE, CFG), TireIdentifier(VEHICLE, ID_CFG)
+
+        def observe(sample, est=est, ident=ident, pressure=pressure):
+            if sample.time <= 1.0:
+                sample = replace(sample, ax=sample.ax + 0.1, brake_pressure=np.full(4, pressure))
+                state = est.update(sample, ident.last)
+                assert state.sensor_faults == 0
+                ident.update(state)
+        run(make_plant('moderate_lane_change'), observe)
+        learnt[pressure] = est.offsets.offsets.ax
+    assert 0.03 < learnt[0.0] <= 0.1 and learnt[5.0e5] == 0.0
