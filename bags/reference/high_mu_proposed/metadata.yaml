@@ -10,11 +10,11 @@ rosbag2_bagfile_information:
   files:
   - duration:
       nanoseconds: 8000000000
-    message_count: 3662
+    message_count: 3667
     path: high_mu_proposed.mcap
     starting_time:
       nanoseconds_since_epoch: 0
-  message_count: 3662
+  message_count: 3667
   relative_file_paths:
   - high_mu_proposed.mcap
   ros_distro: jazzy
@@ -220,7 +220,7 @@ rosbag2_bagfile_information:
       serialization_format: cdr
       type: esc_interfaces/msg/BrakeCommand
       type_description_hash: RIHS01_566ec32a00cabec49d7eb472b4e57f7f23462269aa9607b8fada69be459a8f4d
-  - message_count: 53
+  - message_count: 58
     topic_metadata:
       name: /diagnostics
       offered_qos_profiles:

@@ -8,11 +8,11 @@ time_scale: 1.0
 ros_domain_id: 42
 run_id: 0
 started_by: process start
-git_commit: 9a0ca6ad1cbe56ef6b4de4e7189d752d78200e7b
-git_describe: 9a0ca6a
+git_commit: e46b692f900f01b9af097e8e571b9ec7ebc34637
+git_describe: e46b692
 nodes:
   recorder:
-    output: /tmp/tmp.RQGrbtEFRA/high_mu_proposed
+    output: /tmp/tmp.YJ9AeDtCv3/high_mu_proposed
     strict_parameters: true
   estimator:
     use_sim_time: true
@@ -50,7 +50,7 @@ nodes:
     time_scale: 1.0
     scenario_overrides: ''
     wait_for_controller: true
-    summary_path: /tmp/run_stack_2hf07wgm/plant_summary_0.json
+    summary_path: /tmp/run_stack_2z35htdd/plant_summary_0.json
     keep_alive: true
     reset_nodes:
     - estimator
@@ -67,19 +67,19 @@ plant_summary:
   vehicle: d_class_sedan
   mode: lockstep
   faults: none
-  first_step_unix_s: 1797560164.7245286
+  first_step_unix_s: 1798212878.4454942
   steps: 401
   sim_time_s: 8.0
-  wall_time_s: 2.600236665995908
-  real_time_factor: 3.0766430243133067
+  wall_time_s: 2.0331965839995974
+  real_time_factor: 3.934690852304513
   published:
     /clock: 401
     esc/sensors: 401
     esc/plant/truth: 401
     esc/plant/pose: 401
-    /diagnostics: 9
+    /diagnostics: 10
   unacknowledged_topics: []
-  end_of_run_ack_wait_s: 0.10652548300276976
+  end_of_run_ack_wait_s: 0.10570485900097992
   lockstep_timeouts: 0
   deadline_misses: 0
   stale_fallbacks: 0
@@ -87,4 +87,4 @@ plant_summary:
   rejected_commands: 0
   safe_state_steps: 0
   invalid_brake_targets: 0
-  sample_publish_ms_mean: 2.3769904413952045
+  sample_publish_ms_mean: 1.533443693307773
