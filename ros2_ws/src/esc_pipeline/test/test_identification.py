@@ -111,7 +111,8 @@ def test_a_friction_drop_in_a_held_turn_is_identified_within_half_a_second(noise
     road = run.recording.truth['mu'][:len(used)]
     reached = int(np.argmax(road[:, 0] < road[0, 0]))
     assert reached > 0
-    settled = reached + round(0.5 / 0.02)
+    period = float(np.diff(run.recording.truth['time'][:2])[0])
+    settled = reached + round(0.5 / period)
     tolerance = 0.1 if noise is None else 0.15
     assert np.all(np.abs(used[settled:] - road[settled:, 0]) <= tolerance)
     assert np.all(used[:reached] >= road[0, 0] - tolerance)    # not lowered on the dry road
