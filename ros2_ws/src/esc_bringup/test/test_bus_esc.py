@@ -1,5 +1,6 @@
 """Bus-level tests of the whole ESC stack: the five nodes and the recorder as real
 processes on real DDS, each test in its own ROS_DOMAIN_ID."""
+import math
 import time
 
 import numpy as np
@@ -147,21 +148,19 @@ def test_killed_and_restarted_supervisor(tmp_path):
     assert np.array_equal(steps, np.arange(len(steps)))         # a command for every step
     assert np.all(brakes['esc_pressure'][safe] == 0.0)
     assert np.all(brakes['pressure'][safe] == brakes['driver_pressure'][safe][:, None])
-    # the outage: the longest run of safe-state steps (a loaded machine may add short
-    # ones when an input misses the coordinator's 0.1 s timeout), after the ESC had begun
-    # to brake (the kill's sim time depends on when the plant started), and at least as
-    # long as the 1 s of wall time the supervisor was surely down
-    # (a command that slips through while the supervisor restarts splits the outage: runs
-    # at most two steps apart are one outage)
-    edges = np.flatnonzero(np.diff(np.r_[0, safe.astype(int), 0]))
-    runs: list[list[int]] = []
-    for start, stop in zip(edges[::2], edges[1::2], strict=True):
-        if runs and start - runs[-1][1] <= 2:
-            runs[-1][1] = stop
-        else:
-            runs.append([start, stop])
-    first, end = max(runs, key=lambda run: run[1] - run[0])
-    assert np.any(brakes['esc_pressure'][:first] > 0.0) and end - first >= 1.0 * 50 * time_scale
+    # the outage: the longest run of steps the supervisor did not command, after the ESC had
+    # begun to brake (the kill's sim time depends on when the plant started). Judged in
+    # steps, not wall time: the plant's real-time loop may stall while DDS drops and
+    # rediscovers a node, so 1 s of wall time is not always 25 steps
+    commanded = set(bag_series(bag, topics.YAW_MOMENT, ('mz',))['step'].tolist())
+    silent = np.array([step not in commanded for step in steps])
+    edges = np.flatnonzero(np.diff(np.r_[0, silent.astype(int), 0]))
+    first, end = max(zip(edges[::2], edges[1::2], strict=True), key=lambda run: run[1] - run[0])
+    assert end > first and np.any(brakes['esc_pressure'][:first] > 0.0)
+    # from the coordinator's input timeout (0.1 s wall, at most 3 steps at half speed) on,
+    # every silent step is the safe state: the driver's pressure, no ESC pressure
+    timeout_steps = math.ceil(0.1 * time_scale / 0.02) + 1
+    assert np.all(safe[first + timeout_steps:end]), (first, end, np.flatnonzero(~safe[first:end]))
     coordinator = _diagnostics(bag, 'esc_coordinator: coordinator')
     assert any(level == 2 and 'no yaw-moment command' in message for level, message, _ in coordinator)
     # the supervisor is back: the coordinator has its commands again (a loaded machine
