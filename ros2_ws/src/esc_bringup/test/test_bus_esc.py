@@ -163,9 +163,14 @@ def test_killed_and_restarted_supervisor(tmp_path):
     assert np.all(safe[first + timeout_steps:end]), (first, end, np.flatnonzero(~safe[first:end]))
     coordinator = _diagnostics(bag, 'esc_coordinator: coordinator')
     assert any(level == 2 and 'no yaw-moment command' in message for level, message, _ in coordinator)
-    # the supervisor is back: the coordinator has its commands again (a loaded machine
-    # may still miss the 0.1 s timeout now and then), and the ESC acts and holds the car
-    later = steps >= end
+    # the supervisor is back: once the safe state that began with the outage ends (the
+    # restarted supervisor's first commands may still find the coordinator waiting for a
+    # consistent step), the coordinator has its commands again (a loaded machine may still
+    # miss the 0.1 s timeout now and then), and the ESC acts and holds the car
+    back = end
+    while back < len(safe) and safe[back]:
+        back += 1
+    later = steps >= back
     assert later.sum() > 50 and np.mean(safe[later]) <= 0.05
     assert np.any(brakes['esc_pressure'][later] > 0.0)
     truth = bag_series(bag, topics.PLANT_TRUTH, ('beta', 'vx', 'vy'))
