@@ -144,6 +144,7 @@ class VehicleStateEstimator:
         self._ax_matched = 0.0                  # a_x through the wheels' derivative filter
         self._ax_previous = 0.0
         self._free_steps = [0, 0, 0, 0]         # steps each wheel has rolled free
+        self._free_settle_steps = round(FREE_SETTLE_S / config.period)
         self._beta_rate = FilteredDerivative(config.period, config.derivative_cutoff_hz)
         self.monitor = SensorMonitor(vehicle, config)
         # a start counts as straight ahead while a_y and r read no more than the car's
@@ -360,13 +361,12 @@ class VehicleStateEstimator:
     def _free_wheel_acceleration(self, brake_pressure: np.ndarray, faulty: int) -> float | None:
         """Mean R w' of the wheels that have rolled free (no brake pressure, no drive
         torque, speed and pressure believed) for FREE_SETTLE_S; None if there is none."""
-        settled = round(FREE_SETTLE_S / self.cfg.period)
         free = []
         for i in range(4):
             rolling = brake_pressure[i] < self.cfg.free_wheel_pressure \
                 and self.drive_share[i] == 0.0 and not faulty & FREE_WHEEL_BITS[i]
             self._free_steps[i] = self._free_steps[i] + 1 if rolling else 0
-            if self._free_steps[i] > settled:
+            if self._free_steps[i] > self._free_settle_steps:
                 free.append(self._wheel_acc[i] * self.v.wheel_radius)
         return sum(free) / len(free) if free else None
 

@@ -90,10 +90,11 @@ the hand wheel held (``limit_steady_s``) and both axles below ``linear_utilisati
 current mu (the region where the bent test above is blind), a shortfall z - z(mu) beyond
 ``noise_significance`` sigma, sigma^2 = R + h' P h (what C and b are still uncertain by:
 from the priors nothing is significant), is a measurement of the road's mu: the highest mu
-in [floor, mu) that closes (I3) (a scan, then bisection), with variance sigma^2 / (dz/dmu)^2;
-each axle takes it as a Kalman step (one road under both). It only ever lowers mu (the
-other side is the bent test's and the floor's; overestimated friction is the dangerous
-side). A car that bends both axles alike (near-neutral steer) gives (I3) little to see:
+in [floor, mu) that closes (I3) (a scan, then bisection), with variance sigma^2 / (dz/dmu)^2
+split over the two axles, each taking it as a Kalman step (one road under both: their
+fusion holds one measurement's information); that sample teaches no C. It only ever
+lowers mu (the other side is the bent test's and the floor's; overestimated friction is
+the dangerous side). A car that bends both axles alike (near-neutral steer) gives (I3) little to see:
 the SUV's shortfall on the same step is 0.05 deg against a threshold of 0.18.
 ``confidence`` = 1 - sqrt(variance of the fused mu / its initial variance, which is half
 an axle's): 0 before any data.
@@ -226,6 +227,10 @@ class StiffnessIdentifier:
         return (max(0.0, 1.0 - math.sqrt(float(self.p[0, 0]) / float(p0[0]))),
                 max(0.0, 1.0 - math.sqrt(float(self.p[1, 1]) / float(p0[1]))))
 
+    def regressor(self, s: tuple[float, float]) -> np.ndarray:
+        """(I2)'s regressor h = (s_f / C_prior,f, -s_r / C_prior,r, 1) of the axle slips s."""
+        return np.array([s[0] / self.prior[0], -s[1] / self.prior[1], 1.0])
+
     def update(self, z: float, s: tuple[float, float], s_instrument: tuple[float, float],
                noise: float, offset_only: bool = False) -> bool:
         """One instrumental-variable RLS step if the sample is informative; True if it
@@ -238,8 +243,7 @@ class StiffnessIdentifier:
         if offset_only:             # a measurement of b (it refines C only through P's correlations)
             h = zeta = np.array([0.0, 0.0, 1.0])
         else:
-            h = np.array([s[0] / self.prior[0], -s[1] / self.prior[1], 1.0])
-            zeta = np.array([s_instrument[0] / self.prior[0], -s_instrument[1] / self.prior[1], 1.0])
+            h, zeta = self.regressor(s), self.regressor(s_instrument)
         lo, hi = cfg.stiffness_bounds
         return iv_rls_step(self.theta, self.p, self.p0_diagonal, self.q, h, zeta, z, noise,
                            cfg.min_information, 1.0 / hi, 1.0 / lo, TAUGHT_FRACTION, self.taught)
@@ -565,12 +569,9 @@ class TireIdentifier:
         above linear_utilisation teach nothing, their s(F) depends on the still uncertain
         mu, but do not spoil the filter: the brush inverse holds there if the curve is not
         bent; judging them by mu would stop all learning under a low mu prior.)"""
-        fy_f, fy_r, fzf, fzr, fxf, fxr = matched
-        mu = self._fused_mu()[0]
-        tops = [brush_tire.available_lateral(mu, fz, fx) for fz, fx in ((fzf, fxf), (fzr, fxr))]
-        utilisation = max(abs(fy) / top if top > 0.0 else math.inf
-                          for fy, top in zip((fy_f, fy_r), tops, strict=True))
-        if utilisation > self.cfg.linear_utilisation or self.spoilt_share > self.cfg.bent_share:
+        fy_f, fy_r = matched[:2]
+        tops = self._near_linear_tops(matched)
+        if tops is None or self.spoilt_share > self.cfg.bent_share:
             return False
         noise = self._slip_noise(state.vx)
         slips = tuple(brush_tire.weighted_slip(f, top) for f, top in zip((fy_f, fy_r), tops, strict=True))
@@ -579,6 +580,18 @@ class TireIdentifier:
         significant = any(abs(f) >= floor
                           for f, floor in zip(instrument, self.straight_force, strict=True))
         return self.stiffness.update(z, slips, instrument_slips, noise, offset_only=not significant)
+
+    def _near_linear_tops(self, matched: tuple) -> list[float] | None:
+        """The axles' available lateral force mu_y F_z under the current mu, if both use at
+        most ``linear_utilisation`` of it (a C sample's, and (I3)'s, near-linear part);
+        else None."""
+        fy_f, fy_r, fzf, fzr, fxf, fxr = matched
+        mu = self._fused_mu()[0]
+        tops = [brush_tire.available_lateral(mu, fz, fx) for fz, fx in ((fzf, fxf), (fzr, fxr))]
+        if any(top <= 0.0 or abs(fy) > self.cfg.linear_utilisation * top
+               for fy, top in zip((fy_f, fy_r), tops, strict=True)):
+            return None
+        return tops
 
     def _slip_noise(self, vx: float) -> float:
         """Variance of lag(delta - L r / v_x) about (I2): the model's, the steering's
@@ -595,18 +608,16 @@ class TireIdentifier:
         the slope of (I3) in mu gives it, split over the two axles (one road under both:
         their fusion then holds one measurement's information). True if mu was lowered."""
         cfg, st = self.cfg, self.stiffness
+        if self._near_linear_tops(matched) is None:
+            return False
         fy_f, fy_r, fzf, fzr, fxf, fxr = matched
         loads = ((fy_f, fzf, fxf), (fy_r, fzr, fxr))
         mu = self._fused_mu()[0]
-        tops = [brush_tire.available_lateral(mu, fz, fx) for _, fz, fx in loads]
-        if any(top <= 0.0 or abs(fy) > cfg.linear_utilisation * top
-               for (fy, _, _), top in zip(loads, tops, strict=True)):
-            return False
 
         def regressor(m: float) -> np.ndarray:
-            s_f, s_r = (brush_tire.weighted_slip(fy, brush_tire.available_lateral(m, fz, fx))
-                        for fy, fz, fx in loads)
-            return np.array([s_f / st.prior[0], -s_r / st.prior[1], 1.0])
+            return st.regressor(tuple(
+                brush_tire.weighted_slip(fy, brush_tire.available_lateral(m, fz, fx))
+                for fy, fz, fx in loads))
 
         def shortfall(m: float) -> float:
             return z - float(regressor(m) @ st.theta)
